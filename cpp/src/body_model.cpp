@@ -99,6 +99,23 @@ double LimbLimits::max_elevation_at(double plane_rad) const {
   return nodes.front().second + margin_rad;
 }
 
+bool LimbLimits::elevation_allowed(double plane_rad, double elevation_rad) const {
+  if (elevation_rad <= max_elevation_at(plane_rad)) return true;
+  // The margin in elevation alone fails near the pole overhead, where the plane of elevation is
+  // ill-conditioned: an arm raised overhead and tilted 23 degrees toward the other shoulder (plane
+  // 122, elevation 157: KERAAL ELK's left arm, lying down) is 12 degrees from the flexion
+  // meridian the table allows whole, yet 22 degrees above the table's elevation in its own plane.
+  // The distance d from the direction to the half great circle of plane q, where the direction
+  // projects onto it, is sin d = sin(elevation) |sin(plane - q)|.
+  const double limit = std::sin(margin_rad);
+  for (const auto& [plane, elevation] : max_elevation_rad) {
+    if (elevation < kPi - 1e-12) continue;
+    const double apart = plane_rad - plane;
+    if (std::cos(apart) >= 0.0 && std::sin(elevation_rad) * std::abs(std::sin(apart)) <= limit) return true;
+  }
+  return false;
+}
+
 void LimbLimits::validate(const char* name) const {
   if (max_elevation_rad.size() < 2) {
     throw std::invalid_argument(std::string(name) +

@@ -64,7 +64,7 @@ std::optional<LimbAngles> angles_within_limits(const LimbLimits& limits, const S
   a.elevation_rad = steps.elevation();
   a.elevation_plane_rad = steps.elevation_plane();
   if (!std::isfinite(a.elevation_rad) || !std::isfinite(a.elevation_plane_rad) ||
-      a.elevation_rad > limits.max_elevation_at(a.elevation_plane_rad)) {
+      !limits.elevation_allowed(a.elevation_plane_rad, a.elevation_rad)) {
     return std::nullopt;
   }
   a.rotation_rad = steps.rotation(arm);
@@ -208,7 +208,7 @@ bool within_limits(const LimbLimits& limits, const LimbAngles& a) {
     return false;
   }
   if (a.flexion_rad > limits.max_flexion_rad + 1e-9) return false;
-  if (a.elevation_rad > limits.max_elevation_at(a.elevation_plane_rad)) return false;
+  if (!limits.elevation_allowed(a.elevation_plane_rad, a.elevation_rad)) return false;
   return rotation_within(limits, a);
 }
 

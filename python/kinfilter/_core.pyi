@@ -86,6 +86,11 @@ class LimbLimits:
     """
     Joint-angle limits of one two-bone chain (radians).
     """
+    def elevation_allowed(self, plane_rad: typing.SupportsFloat | typing.SupportsIndex, elevation_rad: typing.SupportsFloat | typing.SupportsIndex) -> bool:
+        """
+        True when a direction (plane of elevation, elevation; rad) is allowed: at most
+        max_elevation_at its plane, or within the margin on the sphere of a meridian allowed whole.
+        """
     def max_elevation_at(self, plane_rad: typing.SupportsFloat | typing.SupportsIndex) -> float:
         """
         Largest allowed elevation (rad, margin included) in a plane of elevation (rad).

@@ -159,3 +159,22 @@ TEST(LimbLimits, RotationLimitWidensContinuously) {
   const double mid = l.max_rotation_at(l.rotation_max_elevation_rad - 0.5 * l.rotation_taper_rad, 1.5, true);
   EXPECT_NEAR(mid, 0.5 * (full + kPi), 1e-12);
 }
+
+TEST(LimbLimits, TheMarginNearThePoleIsAnAngleOnTheSphere) {
+  const LimbLimits l = default_arm_limits();
+  const auto deg = [](double d) { return d * kPi / 180.0; };
+  // KERAAL ELK's left arm, lying down: overhead, tilted 23 degrees toward the other shoulder. In
+  // its own plane the table allows 135 degrees with the margin; the direction is 12 degrees from
+  // the flexion meridian, which the table allows whole.
+  EXPECT_GT(deg(157), l.max_elevation_at(deg(122)));
+  EXPECT_TRUE(l.elevation_allowed(deg(122), deg(157)));
+  LimbAngles a{deg(122), deg(157), 0.0, deg(70)};
+  EXPECT_TRUE(within_limits(l, a));
+  // Farther from the pole and across, beyond the margin of every allowed direction: plane 150,
+  // elevation 130 is 42 degrees from the flexion meridian and 33 above the table in its plane.
+  EXPECT_FALSE(l.elevation_allowed(deg(150), deg(130)));
+  // Across the front at shoulder height, far from any meridian reaching overhead.
+  EXPECT_FALSE(l.elevation_allowed(deg(180), deg(100)));
+  // Below the table, as before.
+  EXPECT_TRUE(l.elevation_allowed(deg(122), deg(130)));
+}

@@ -53,6 +53,10 @@ struct LimbLimits {
 
   /// Largest allowed elevation in this plane of elevation, margin included.
   double max_elevation_at(double plane_rad) const;
+  /// True when a direction of the proximal bone is allowed: its elevation is at most
+  /// `max_elevation_at` its plane, or it lies within the margin (an angle on the sphere) of a
+  /// node's whole meridian, from hanging to overhead, where a node allows elevation pi.
+  bool elevation_allowed(double plane_rad, double elevation_rad) const;
   /// Largest allowed internal (or external) rotation at this elevation and flexion, margin and
   /// widening included; pi where the rotation is free.
   double max_rotation_at(double elevation_rad, double flexion_rad, bool internal) const;
