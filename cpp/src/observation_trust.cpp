@@ -8,12 +8,54 @@ namespace {
 
 Vec3 row(const PositionsMatrix& p, int j) { return p.row(j).transpose(); }
 
+// Hips closer together than this give the trunk frame no lateral direction.
+constexpr double kMinHipWidth_m = 1e-6;
+
 double cauchy(double departure, double scale) {
   const double r = departure / scale;
   return 1.0 / (1.0 + r * r);
 }
 
 }  // namespace
+
+std::array<double, 2> repair_shoulders(const SkeletonProfile& profile, const TrustConfig& config,
+                                       PositionsMatrix& observed, const std::vector<bool>& tracked,
+                                       std::array<ClavicleReference, 2>& references) {
+  std::array<double, 2> trust{1.0, 1.0};
+  const int left_hip = profile.limbs[2].root;
+  const int right_hip = profile.limbs[3].root;
+  if (!config.enabled) return trust;
+  for (const int j : {profile.neck, profile.pelvis, left_hip, right_hip}) {
+    if (!tracked[j]) return trust;
+  }
+  // The trunk frame from the hips, not the shoulders under test.
+  const Vec3 neck = row(observed, profile.neck);
+  const Vec3 up = unit_or(neck - row(observed, profile.pelvis), Vec3::UnitY());
+  const Vec3 hips = row(observed, right_hip) - row(observed, left_hip);
+  const Vec3 lateral = hips - hips.dot(up) * up;
+  if (lateral.norm() < kMinHipWidth_m) return trust;
+  Eigen::Matrix3d axes;
+  axes.col(0) = lateral.normalized();
+  axes.col(1) = up;
+  axes.col(2) = up.cross(axes.col(0));
+  for (int arm = 0; arm < 2; ++arm) {
+    const int shoulder = profile.limbs[arm].root;
+    if (!tracked[shoulder]) continue;
+    const Vec3 local = axes.transpose() * (row(observed, shoulder) - neck);
+    ClavicleReference& reference = references[arm];
+    double w = 1.0;
+    if (reference.weight > 0.0) {
+      w = cauchy(std::abs(local.norm() - reference.offset.norm()), config.clavicle_length_scale_m);
+      observed.row(shoulder) = (neck + axes * (w * local + (1.0 - w) * reference.offset)).transpose();
+    }
+    trust[arm] = w;
+    if (reference.weight < config.clavicle_learn_frames) {
+      reference.weight += w;
+      reference.offset += (w / reference.weight) * (local - reference.offset);
+    }
+  }
+  return trust;
+}
 
 std::vector<int> side_swap(const SkeletonProfile& profile, int left_limb, int right_limb) {
   std::vector<int> permutation(profile.joint_count());

@@ -93,6 +93,7 @@ void PoseFilter::reset() {
   blend_from_root_.assign(profile_.joint_count(), Vec3::Zero());
   stand_in_start_.assign(profile_.joint_count(), StandInStart{});
   rejected_.assign(profile_.joint_count(), false);
+  clavicles_ = {};
 }
 
 void PoseFilter::set_bone_lengths(const std::array<double, kBoneCount>& bone_lengths_m) {
@@ -402,6 +403,16 @@ PoseFilter::Keyframe PoseFilter::solve_keyframe(const Eigen::Ref<const Positions
       }
     }
     if (count > 0) root /= count;
+  }
+
+  // A shoulder the tracker lost goes toward its learned place before its arm is judged or placed.
+  const std::array<double, 2> shoulder_trust =
+      repair_shoulders(profile_, config_.trust, positions, tracked, clavicles_);
+  for (int arm = 0; arm < 2; ++arm) {
+    const int shoulder = profile_.limbs[arm].root;
+    if (tracked[shoulder] && confidence[shoulder] * shoulder_trust[arm] < config_.confidence_threshold) {
+      k.flags[shoulder] |= flag_distrusted;
+    }
   }
 
   // The model's trust in each observation multiplies the tracker's confidence, in the gate of

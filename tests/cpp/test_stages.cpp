@@ -142,6 +142,41 @@ TEST(Trust, StretchedForearmIsDistrustedAndHeld) {
   }
 }
 
+TEST(Trust, AShoulderPulledTowardTheHeadGoesBackToItsLearnedPlace) {
+  const SkeletonProfile& k = profile("kinect_v2");
+  const int shoulder = k.joint_index("ShoulderLeft");
+  const int neck = k.neck;
+  const FilterConfig config = stages(true, StandInMode::hold, 0.0);
+  std::vector<PositionsMatrix> frames(config.trust.clavicle_learn_frames + 20, standing(k));
+  std::vector<Eigen::VectorXd> confidence(frames.size(), Eigen::VectorXd::Ones(k.joint_count()));
+  // After the learning phase, the tracker's shoulder halfway to the neck for five frames (ELK's
+  // lying performer: the shoulder squashed against the head).
+  const int from = config.trust.clavicle_learn_frames + 5;
+  for (int i = from; i < from + 5; ++i) {
+    frames[i].row(shoulder) += 0.5 * (frames[i].row(neck) - frames[i].row(shoulder));
+  }
+  for (const bool trust : {true, false}) {
+    FilterConfig c = config;
+    c.trust.enabled = trust;
+    PoseFilter f(k, standing_model(k), c);
+    const auto poses = run(f, frames, confidence);
+    for (int i = from; i < from + 5; ++i) {
+      SCOPED_TRACE(i);
+      const double from_standing = (poses[i].positions.row(shoulder) - standing(k).row(shoulder)).norm();
+      const double pulled = (frames[i].row(shoulder) - standing(k).row(shoulder)).norm();
+      EXPECT_EQ(static_cast<bool>(poses[i].flags[shoulder] & flag_distrusted), trust);
+      if (trust) {
+        // A departure of half the clavicle (8-9 cm) weighs the observation by about 0.1.
+        EXPECT_LT(from_standing, 0.2 * pulled);
+      } else {
+        EXPECT_GT(from_standing, pulled - c.fit_max_root_shift_m);  // the fit's shift of a root
+      }
+    }
+    EXPECT_FALSE(poses[from + 10].flags[shoulder] & flag_distrusted);
+    EXPECT_LT((poses[from + 10].positions.row(shoulder) - standing(k).row(shoulder)).norm(), 1e-6);
+  }
+}
+
 TEST(Trust, LeftRightSwapIsRepaired) {
   const SkeletonProfile& k = profile("kinect_v2");
   PositionsMatrix raised = standing(k);

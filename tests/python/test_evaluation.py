@@ -105,6 +105,18 @@ def test_error_table_of_a_stream_against_itself_is_zero(keraal_positions):
     assert shifted["offset_removed_mean_cm"] == pytest.approx(0.0, abs=1e-9)
 
 
+def test_the_ground_truth_low_pass_filters_each_joint_on_its_own():
+    # Joints a metre apart moving slowly: a low-pass along time keeps each where it is. (Once it
+    # ran over the frames' joints in a row, and the jitter reference was a blend of joints.)
+    t = np.arange(300) / 60.0
+    wave = np.stack([np.sin(np.pi * t), np.cos(np.pi * t), np.zeros_like(t)], axis=-1)
+    series = np.stack([wave + [j, 0.0, 0.0] for j in range(4)], axis=1)
+    series[100:110, 2] = np.nan  # a joint lost for a while keeps its gap and the others nothing
+    smooth = experiment1.low_pass(t, series, experiment1.GROUND_TRUTH_ACCELERATION_CUTOFF_HZ)
+    assert np.isnan(smooth[100:110, 2]).all() and np.isfinite(np.delete(smooth, 2, axis=1)).all()
+    np.testing.assert_allclose(smooth[20:-20, [0, 1, 3]], series[20:-20, [0, 1, 3]], atol=1e-3)
+
+
 def test_experiment2_categories_follow_theta():
     joint = np.array([2.0, 2.2, 2.5, 2.8, np.nan])
     reference = np.full(5, 2.5)

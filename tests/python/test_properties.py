@@ -151,11 +151,15 @@ def test_flags_account_for_every_change(keraal_positions):
     """Every joint that moves says so, and in the `paper` placement (all joints tracked here) a
     joint other than an elbow or knee moves only for a reason its flags give."""
     # With every stage, too: `corrected` marks each moved joint, and (every joint tracked here)
-    # only joints the model distrusted are held.
+    # the joints the model distrusted are held, but for shoulders, which go toward their learned
+    # place instead.
     traj = kinfilter.Filter("kinect_v2").filter_sequence(keraal_positions)
     moved = np.linalg.norm(traj.positions - keraal_positions, axis=2) > 1e-9
     np.testing.assert_array_equal(moved, (traj.flags & CORRECTED) != 0)
-    np.testing.assert_array_equal((traj.flags & HELD) != 0, (traj.flags & DISTRUSTED) != 0)
+    shoulders = np.zeros(traj.flags.shape[1], bool)
+    shoulders[[limb.root for limb in _core.profile("kinect_v2").limbs[:2]]] = True
+    distrusted = (traj.flags & DISTRUSTED) != 0
+    np.testing.assert_array_equal((traj.flags & HELD) != 0, distrusted & ~shoulders)
     for placement in ("fit", "paper"):
         config = dict(ALGORITHM_1, placement=placement)
         traj = kinfilter.Filter("kinect_v2", config=config).filter_sequence(keraal_positions)

@@ -9,6 +9,7 @@
 /// swap (Kinect v2 and NiTE swap sides when the performer turns).
 
 #include <Eigen/Core>
+#include <array>
 #include <optional>
 #include <vector>
 
@@ -30,6 +31,12 @@ struct TrustConfig {
   double max_speed_m_s = 8.0;
   double outside_limits_weight = 0.5;
   double swap_margin_m = 0.2;
+  /// The tracker's shoulder departs from its median distance to the neck by 0.4-1.5 cm in half
+  /// of KERAAL's frames and by up to 18 cm where it fails (correlation with the shoulder's error
+  /// 0.6-0.9); the clavicle does not stretch, and the scapula moves the shoulder centre by a few
+  /// centimetres: the weight halves at 3 cm.
+  double clavicle_length_scale_m = 0.03;
+  int clavicle_learn_frames = 60;
 
   static auto fields() {
     using C = TrustConfig;
@@ -53,12 +60,40 @@ struct TrustConfig {
         config_field("swap_margin_m", &C::swap_margin_m,
                      "a limb pair whose observed middle and end joints fit the previous pose's "
                      "other side better by more than this sum of distances is swapped back",
-                     Range{0.0, 10.0, "metres", true}));
+                     Range{0.0, 10.0, "metres", true}),
+        config_field("clavicle_length_scale_m", &C::clavicle_length_scale_m,
+                     "a shoulder whose distance from the neck departs from the learned one by d "
+                     "is weighted by w = 1 / (1 + (d / clavicle_length_scale_m)^2) and moved to "
+                     "w x the observation + (1 - w) x the learned place",
+                     Range{0.005, 1.0, "metres"}),
+        config_field("clavicle_learn_frames", &C::clavicle_learn_frames,
+                     "observed frames, each counted by its weight, averaged into each shoulder's "
+                     "learned place relative to the trunk before it is frozen",
+                     Range{1, 100000, "an integer"}));
   }
   /// Throws std::invalid_argument naming the field ("config.trust.length_scale_m = ..."), its
   /// value and the allowed range.
   void validate() const { validate_fields(*this, "config.trust"); }
 };
+
+/// Where a shoulder sits relative to the trunk, learned from the observations as Eq. (3) learns
+/// a bone: the mean of its offset from the neck, in the trunk frame (the hips' right, the
+/// trunk's up, forward), over the first `clavicle_learn_frames` frames, each weighted by the
+/// trust the clavicle test gave it; then frozen.
+struct ClavicleReference {
+  Vec3 offset = Vec3::Zero();
+  double weight = 0.0;  ///< the trust of the frames averaged so far; 0 before the first
+};
+
+/// The clavicle test: the tracker loses a shoulder against the head or the trunk (KERAAL ELK's
+/// lying performer, CTK's raised arm) with the rest of the trunk right, and the arm's frames,
+/// tests and chain all start from it. For each arm whose shoulder and the trunk (neck, pelvis,
+/// both hips) are `tracked`, the shoulder's distance from the neck is compared with the learned
+/// one, the shoulder moved toward its learned place by the weight (a robust weight, not a
+/// cliff) and the reference updated. Returns each arm's weight (1 where untested).
+std::array<double, 2> repair_shoulders(const SkeletonProfile& profile, const TrustConfig& config,
+                                       PositionsMatrix& observed, const std::vector<bool>& tracked,
+                                       std::array<ClavicleReference, 2>& references);
 
 /// Joint permutation that exchanges the middle and end joints (and their followers) of the two
 /// limbs of a pair: `permutation[j]` is the joint whose observation joint j takes.

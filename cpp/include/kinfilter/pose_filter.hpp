@@ -76,7 +76,8 @@ enum JointFlag : std::uint16_t {
   /// Never observed with confidence yet: placed from the model alone.
   flag_no_data = 1u << 7,
   /// The tracker was confident, but the model distrusted the observation (observation_trust.hpp)
-  /// below the confidence threshold: a stand-in took its place.
+  /// below the confidence threshold: a stand-in took its place (a shoulder: it went more than
+  /// halfway to its learned place, `repair_shoulders`).
   flag_distrusted = 1u << 8,
   /// The observation took the other side's joint: a left/right swap, repaired.
   flag_swap_repaired = 1u << 9,
@@ -323,6 +324,8 @@ class PoseFilter {
   std::vector<Vec3> blend_from_root_;
   std::vector<bool> rejected_;
   std::vector<StandInStart> stand_in_start_;
+  // Each arm's learned shoulder place (the clavicle test, observation_trust.hpp).
+  std::array<ClavicleReference, 2> clavicles_;
 };
 
 }  // namespace kinfilter

@@ -83,15 +83,18 @@ def lengths(positions, joint_names, pair) -> np.ndarray:
     return np.linalg.norm(positions[:, b] - positions[:, a], axis=1)
 
 
-def _low_pass(timestamps, series, cutoff_hz):
+def low_pass(timestamps, series, cutoff_hz):
+    """Zero-phase Butterworth low-pass of ``series`` (T, J, 3) along time, each joint over the
+    frames where it is present (NaN elsewhere, and for a joint with too few frames to filter)."""
     from scipy.signal import butter, filtfilt
 
     rate_hz = 1.0 / float(np.median(np.diff(timestamps)))
     b, a = butter(2, cutoff_hz / (0.5 * rate_hz))
     out = np.full_like(series, np.nan)
-    ok = np.isfinite(series).all(axis=-1)
-    if np.count_nonzero(ok) > 3 * max(len(a), len(b)):
-        out[ok] = filtfilt(b, a, series[ok], axis=0)
+    for j in range(series.shape[1]):
+        ok = np.isfinite(series[:, j]).all(axis=-1)
+        if np.count_nonzero(ok) > 3 * max(len(a), len(b)):
+            out[ok, j] = filtfilt(b, a, series[ok, j], axis=0)
     return out
 
 
@@ -191,7 +194,7 @@ def run(
 
     progress("jitter and lag")
     truth_stack = np.stack([truth.joints[j] for j in joints], axis=1)
-    truth_acceleration = _acceleration(t_ref, _low_pass(t_ref, truth_stack, GROUND_TRUTH_ACCELERATION_CUTOFF_HZ))
+    truth_acceleration = _acceleration(t_ref, low_pass(t_ref, truth_stack, GROUND_TRUTH_ACCELERATION_CUTOFF_HZ))
     jitter, lag = {}, {}
     raw_moved = alignment_module.apply_transform(chosen.transform, streams["raw"].positions)
     arm_columns = [names.index(j) for j in correlation_joints]
