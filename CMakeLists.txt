@@ -32,8 +32,8 @@ include(CMakePackageConfigHelpers)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
-# OpenNI2 is needed at build time for its headers only: capture_openni2.cpp loads the library
-# at run time (see the comment at its top), so neither the core nor its consumers link it.
+# OpenNI2 is needed at build time for its headers only: openni2_api.cpp loads the library at
+# run time (see the comment at its top), so neither the core nor its consumers link it.
 find_path(KINFILTER_OPENNI2_INCLUDE_DIR OniCAPI.h PATH_SUFFIXES openni2)
 if(KINFILTER_OPENNI2_INCLUDE_DIR)
   set(KINFILTER_HAVE_OPENNI2 1)
@@ -62,7 +62,8 @@ add_library(kinfilter_core STATIC
   cpp/src/multi_filter.cpp
   cpp/src/peers.cpp
   cpp/src/frame_timing.cpp
-  cpp/src/capture_openni2.cpp
+  cpp/src/capture.cpp
+  cpp/src/capture_session.cpp
   cpp/src/capture_skeletons.cpp
   cpp/src/keraal.cpp
   cpp/src/collision.cpp
@@ -77,11 +78,18 @@ target_include_directories(kinfilter_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(kinfilter_core PUBLIC Eigen3::Eigen Threads::Threads ${CMAKE_DL_LIBS} PRIVATE fcl)
-set_source_files_properties(cpp/src/capture_openni2.cpp cpp/src/capture_skeletons.cpp PROPERTIES
+set_source_files_properties(cpp/src/capture_skeletons.cpp PROPERTIES
   COMPILE_DEFINITIONS KINFILTER_HAVE_OPENNI2=${KINFILTER_HAVE_OPENNI2})
+# The session's device over OpenNI2, or, without its headers, the one place that says so.
 if(KINFILTER_HAVE_OPENNI2)
+  target_sources(kinfilter_core PRIVATE
+    cpp/src/openni2_api.cpp
+    cpp/src/openni2_sensor.cpp
+    cpp/src/openni2_recorder.cpp)
   # Private: OpenNI2 types stay out of the public headers.
   target_include_directories(kinfilter_core PRIVATE ${KINFILTER_OPENNI2_INCLUDE_DIR})
+else()
+  target_sources(kinfilter_core PRIVATE cpp/src/capture_without_openni2.cpp)
 endif()
 # performer.cpp alone includes toml++, compiled into it (TOML_HEADER_ONLY): the exported target
 # and the public headers know nothing of it.

@@ -5,7 +5,7 @@
 // OpenNI2's header-only C++ layer (OpenNI.h) and reads the pointer as that class. kinfilter uses
 // OpenNI2's C API only (OpenNI.h's inline functions would need libOpenNI2 at link time), so this
 // is an object with openni::Device's data members in their order (OpenNI 2.2, OpenNI.h), filled
-// as openni::Device fills them for a handle it does not own. capture_openni2.cpp checks its size
+// as openni::Device fills them for a handle it does not own. openni2_sensor.cpp checks its size
 // against openni::Device's; the NiTE2 test double (tests/drivers) reads it through OpenNI.h.
 #include <OniCTypes.h>
 
