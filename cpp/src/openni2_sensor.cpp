@@ -2,10 +2,12 @@
 // reading their frames.
 #include "openni2_sensor.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
-#include <cstdio>
 #include <cstring>
 
 // For openni::Device's size only: none of OpenNI.h's inline functions is called (they would need
@@ -86,19 +88,29 @@ OpenNI2Sensor::OpenNI2Sensor(const std::string& uri_or_path, const CaptureOption
   } else {
     uri_ = uri_or_path;
   }
+  std::string device_uri = uri_;
   if (file_) {
+    // OpenNI2 keeps one device per URI for all the handles open on it, so a session on a file
+    // that an earlier session still holds would take over that one's player where it stands
+    // (after the file's end: nowhere). Each session opens its file under a name of its own: the
+    // /proc path of a descriptor it holds on the file until its device is closed. The name is
+    // used again only once that descriptor is closed, when OpenNI2 has closed its player too.
+    file_descriptor_ = ::open(uri_.c_str(), O_RDONLY | O_CLOEXEC);
     // OpenNI2's file driver reports a missing file only as a generic failure; say which.
-    if (FILE* f = std::fopen(uri_.c_str(), "rb")) {
-      std::fclose(f);
-    } else {
-      throw CaptureError("recording " + uri_ + " cannot be opened: " + std::strerror(errno));
-    }
+    if (file_descriptor_ < 0) throw CaptureError("recording " + uri_ + " cannot be opened: " + std::strerror(errno));
+    device_uri = "/proc/self/fd/" + std::to_string(file_descriptor_);
   }
-  if (a_->device_open(uri_.c_str(), &device_) != ONI_STATUS_OK) {
+  if (a_->device_open(device_uri.c_str(), &device_) != ONI_STATUS_OK) {
     device_ = nullptr;
+    // OpenNI2's account names the file as OpenNI2 was given it; the user gave its path.
+    std::string detail = last_error(*a_);
+    for (auto at = detail.find(device_uri); file_ && at != std::string::npos; at = detail.find(device_uri)) {
+      detail.replace(at, device_uri.size(), uri_);
+    }
+    close_all();
     throw CaptureError((file_ ? "recording " + uri_ + " is not a readable .oni file: "
                               : "no OpenNI2 device at " + uri_ + ": ") +
-                       last_error(*a_));
+                       detail);
   }
   try {
     // As openni::Device fills itself for a handle it does not own (OpenNI.h, Device::_setHandle).
@@ -214,6 +226,8 @@ void OpenNI2Sensor::close_all() {
   handles_.clear();
   if (device_) a_->device_close(device_);
   device_ = nullptr;
+  if (file_descriptor_ >= 0) ::close(file_descriptor_);
+  file_descriptor_ = -1;
 }
 
 void OpenNI2Sensor::start() {

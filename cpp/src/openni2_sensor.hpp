@@ -52,6 +52,7 @@ class OpenNI2Sensor final : public Sensor {
   std::string uri_;
   bool file_ = false;
   CaptureOptions options_;
+  int file_descriptor_ = -1;  // recordings: what names the file to OpenNI2 (see the constructor)
   OniDeviceHandle device_ = nullptr;
   // The device as a tracker on it takes it (NiTE2), and the playback control it points to.
   OpenNI2Device device_object_;

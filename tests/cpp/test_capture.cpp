@@ -138,6 +138,27 @@ TEST(Capture, EveryOpenOfARecordingAfterTheLastSessionPlaysFromItsFirstFrame) {
   std::remove(path.c_str());
 }
 
+TEST(Capture, SessionsOpenOnOneRecordingTogetherEachPlayItFromItsFirstFrame) {
+  use_test_driver();
+  const std::string path = ::testing::TempDir() + "kinfilter_cpp_together.oni";
+  ASSERT_EQ(record(kCamera, path, 5, 5.0), 5);
+  // The first plays to its end and stays open while the others open: had they shared its
+  // player, they would start after its last frame and get none.
+  Capture first(path);
+  first.start();
+  for (std::int64_t n = 1; n <= 5; ++n) ASSERT_EQ(first.read(5.0)->index, n);
+  EXPECT_FALSE(first.read(5.0).has_value());
+  Capture second(path);
+  Capture third(path);
+  second.start();
+  third.start();
+  for (std::int64_t n = 1; n <= 5; ++n) {
+    ASSERT_EQ(second.read(5.0)->index, n);
+    ASSERT_EQ(third.read(5.0)->index, n);
+  }
+  std::remove(path.c_str());
+}
+
 TEST(Capture, AFolderIsACaptureErrorSayingSo) {
   use_test_driver();
   const std::string folder = ::testing::TempDir();

@@ -86,6 +86,30 @@ def test_record_then_play_back_exactly_the_same_frames(run_capture):
     assert r["record"] == [12, 12]
 
 
+def test_every_open_of_a_recording_plays_it_from_its_first_frame(run_capture):
+    r = run_capture("""
+        path = TMP + "/take.oni"
+        capture.record(CAMERA, path, FRAMES, color=False)
+        def first_frames(times, **options):
+            firsts = []
+            for _ in range(times):
+                # The session of the round before is still bound to s while the next opens.
+                with capture.open(path, **options) as s:
+                    firsts.append(s.read(5.0).index)
+            return firsts
+        result["before_end"] = first_frames(3)
+        with capture.open(path) as s:
+            result["whole"] = [f.index for f in s]
+        result["after_end"] = first_frames(3)
+        # NiTE2's tracker runs on each session's device and is shut down before it closes.
+        result["tracked"] = first_frames(2, skeletons=capture.nite_skeletons(NITE))
+    """, CAMERA=CAMERA, FRAMES=12)
+    assert r["before_end"] == [1, 1, 1]
+    assert r["whole"] == list(range(1, 13))
+    assert r["after_end"] == [1, 1, 1]
+    assert r["tracked"] == [1, 1]
+
+
 def test_a_folder_is_a_capture_error_saying_so(run_capture, tmp_path):
     r = run_capture("""
         import os
