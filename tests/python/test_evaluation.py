@@ -181,13 +181,15 @@ def test_cli_eval_keraal_writes_the_three_reports_and_the_metrics_schema(tmp_pat
     assert metrics["warnings"] == []
     # Each stage's part: every stage scored, and the smoother is what takes the jitter down.
     stages = metrics["ablation"]
-    assert list(stages) == [name for name, _, _ in ablation.STAGES] + [ablation.TRUTH_LENGTHS[0]]
-    # The truth-lengths reference runs on the ground truth's arm lengths, and nothing else differs.
-    exact = metrics["bone_lengths"][ablation.TRUTH_LENGTHS[0]]
-    for bone, truth in metrics["bone_lengths"]["ground_truth"].items():
-        if bone.startswith(("upper_arm", "forearm")):
-            assert exact[bone]["model_final_mm"] == pytest.approx(truth["mean_mm"], abs=1e-6), bone
-    assert exact["thigh_left"]["model_final_mm"] == metrics["bone_lengths"]["adaptive_lengths"]["thigh_left"]["model_final_mm"]
+    references = [name for name, _, _ in ablation.TRUTH_LENGTHS]
+    assert list(stages) == [name for name, _, _ in ablation.STAGES] + references
+    # The truth-lengths references run on the ground truth's arm lengths, and nothing else differs.
+    for reference in references:
+        exact = metrics["bone_lengths"][reference]
+        for bone, truth in metrics["bone_lengths"]["ground_truth"].items():
+            if bone.startswith(("upper_arm", "forearm")):
+                assert exact[bone]["model_final_mm"] == pytest.approx(truth["mean_mm"], abs=1e-6), bone
+        assert exact["thigh_left"]["model_final_mm"] == metrics["bone_lengths"]["adaptive_lengths"]["thigh_left"]["model_final_mm"]
     assert stages["adaptive_lengths"]["jitter_ratio"] < 0.6 * stages["stage_model_confidence"]["jitter_ratio"]
     assert "Each stage's part" in report
 

@@ -31,24 +31,27 @@ STAGES = (
     ("stage_placement_angles", "the defaults with placement \"angles\" instead of \"fit\"",
      {"placement": "angles"}),
 )
-# Not a stage but a reference: the defaults with the arm bones fixed at the ground truth's (SCoRE)
-# lengths, the rest at the defaults' final learned ones: how far exact lengths take the goals.
-TRUTH_LENGTHS = ("truth_arm_lengths", "reference: the defaults with the arm bones at the ground truth's lengths")
+# Not stages but references: the defaults with the arm bones fixed at the ground truth's (SCoRE)
+# lengths, the rest at the defaults' final learned ones, in each placement: how far exact lengths
+# take the goals. (stream, description, config overrides)
+TRUTH_LENGTHS = (
+    ("truth_arm_lengths", "reference: the defaults with the arm bones at the ground truth's lengths", {}),
+    ("truth_arm_lengths_angles", "reference: the same with placement \"angles\"", {"placement": "angles"}),
+)
 MAX_ARM_LENGTH_ERROR_MM = 20.0
 # One Kinect v2 frame: the lag the goals allow.
 FRAME_MS = 1e3 / 30.0
 
 
 def rows(metrics: dict, names: Optional[Sequence[str]] = None) -> Dict[str, dict]:
-    """Per stage stream and the truth-lengths reference where it was run (or per stream of ``names``) of
+    """Per stage stream and the truth-lengths references where they were run (or per stream of ``names``) of
     one trial's Experiment 1 metrics: the error ratio per arm joint, their mean and worst, the
     jitter ratio and the added lag (ms)."""
     raw = metrics["streams"]["raw"]
     joints = [j for j in experiment1.ARM_JOINTS if j in raw]
     if names is None:
         names = [stage for stage, _, _ in STAGES]
-        if TRUTH_LENGTHS[0] in metrics["streams"]:
-            names.append(TRUTH_LENGTHS[0])
+        names += [name for name, _, _ in TRUTH_LENGTHS if name in metrics["streams"]]
     out = {}
     for name in names:
         table = metrics["streams"][name]
@@ -99,7 +102,7 @@ def goals(per_trial: Dict[str, dict], length_errors: Optional[Dict[str, dict]] =
 def table(stage_rows: Dict[str, dict], joints: Sequence[str]) -> tuple:
     """A report table: one row per stage, the ratio at each arm joint, mean, worst, jitter, lag."""
     descriptions = {name: text for name, text, _ in STAGES}
-    descriptions[TRUTH_LENGTHS[0]] = TRUTH_LENGTHS[1]
+    descriptions.update({name: text for name, text, _ in TRUTH_LENGTHS})
     header = ["stage", *[f"{j} (x raw)" for j in joints], "mean (x raw)", "worst (x raw)",
               "jitter (x raw)", "added lag (ms)"]
     body = []

@@ -105,16 +105,17 @@ def _acceleration(timestamps, series):
     return acceleration
 
 
-def truth_lengths_stream(tracker: Recording, truth: GroundTruth, defaults: Stream) -> Stream:
-    """The defaults on ``tracker`` with the arm bones fixed at the ground truth's mean lengths
-    (each arm bone whose two joint centres the truth has) and every other bone at ``defaults``'
-    final learned length: ``ablation.TRUTH_LENGTHS``."""
+def truth_lengths_stream(tracker: Recording, truth: GroundTruth, defaults: Stream, overrides: dict,
+                         description: str) -> Stream:
+    """The defaults (changed by ``overrides``) on ``tracker`` with the arm bones fixed at the
+    ground truth's mean lengths (each arm bone whose two joint centres the truth has) and every
+    other bone at ``defaults``' final learned length: a reference of ``ablation.TRUTH_LENGTHS``."""
     lengths = np.array(defaults.bone_lengths_m[-1], np.float64)
     for b, (bone, (a, c)) in enumerate(bone_joints(tracker.profile).items()):
         if bone in ARM_BONES and a in truth.joints and c in truth.joints:
             lengths[b] = float(np.nanmean(np.linalg.norm(truth.joints[c] - truth.joints[a], axis=1)))
-    stream = kinfilter_stream(tracker, False, None, bone_lengths=lengths.tolist())
-    return dataclasses.replace(stream, description=ablation.TRUTH_LENGTHS[1])
+    stream = kinfilter_stream(tracker, False, None, overrides, bone_lengths=lengths.tolist())
+    return dataclasses.replace(stream, description=description)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -144,8 +145,10 @@ def run(
     truth = ground_truth(targets)
     if streams is None:
         streams = all_streams(tracker, progress)
-        progress(f"filtering: {ablation.TRUTH_LENGTHS[0]}")
-        streams[ablation.TRUTH_LENGTHS[0]] = truth_lengths_stream(tracker, truth, streams[ablation.DEFAULT_STREAM])
+        for name, description, overrides in ablation.TRUTH_LENGTHS:
+            progress(f"filtering: {name}")
+            streams[name] = truth_lengths_stream(tracker, truth, streams[ablation.DEFAULT_STREAM], overrides,
+                                                 description)
     if "raw" not in streams:
         raise ValueError(f"streams: expected a 'raw' stream to align on, got {sorted(streams)}")
     names = tuple(tracker.joint_names)
