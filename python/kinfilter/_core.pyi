@@ -694,7 +694,7 @@ class SmootherConfig:
     Fixed-lag smoothing inside the interpolation's delay.
     """
     fields: typing.ClassVar[tuple] = (('span_s', "past span of the local quadratic fit through the keyframes, whose look-ahead is the interpolation's delay (0: off, keyframes output as solved), seconds in [0, 2] (0: off)"))
-    def __init__(self, span_s: typing.SupportsFloat | typing.SupportsIndex = 0.4) -> None:
+    def __init__(self, span_s: typing.SupportsFloat | typing.SupportsIndex = 0.3) -> None:
         """
         Keyword construction; every field defaults to the C++ default. ValueError
         naming the field for a value out of its range.

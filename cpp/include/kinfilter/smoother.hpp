@@ -16,7 +16,7 @@ namespace kinfilter {
 
 /// Settings of the fixed-lag smoother; defaults are here and nowhere else.
 struct SmootherConfig {
-  double span_s = 0.4;
+  double span_s = 0.3;
 
   static auto fields() {
     using C = SmootherConfig;

@@ -1,10 +1,12 @@
-"""How `length_prior_weight` and `placement` were chosen: the goals of "Better than the tracker"
-for each pair of values on the paired KERAAL trials (README, "Beyond the paper").
+"""How the defaults of "Beyond the paper" were chosen: the goals of "Better than the tracker"
+for each setting of a small grid on the paired KERAAL trials (README, "How the defaults were
+chosen").
 
-    .venv/bin/python benchmarks/python/length_prior_grid.py [tests/data/keraal]
+    .venv/bin/python benchmarks/python/defaults_grid.py [tests/data/keraal]
 
-Each setting runs the evaluation's Experiment 1 with the defaults changed in those two knobs
-alone; the columns are the aggregate report's goals of the defaults.
+Each setting runs the evaluation's Experiment 1 with the defaults changed in the named knobs
+alone: `length_prior_weight` with each `placement`, then `smoother_span_s`, then
+`trust_clavicle_length_scale_m`. The columns are the aggregate report's goals of the defaults.
 """
 
 from __future__ import annotations
@@ -19,26 +21,36 @@ from kinfilter.formats import read
 
 WEIGHTS = (0.0, 0.25, 0.5, 0.75)
 PLACEMENTS = ("fit", "angles")
+SMOOTHER_SPANS_S = (0.15, 0.2, 0.3, 0.4, 0.5, 0.6)
+CLAVICLE_SCALES_M = (0.02, 0.03, 0.05)
+
+
+def settings() -> dict:
+    out = {f"{placement} w={w}": {"placement": placement, "length_prior_weight": w}
+           for placement in PLACEMENTS for w in WEIGHTS}
+    out.update({f"smoother_span_s={s}": {"smoother_span_s": s} for s in SMOOTHER_SPANS_S})
+    out.update({f"trust_clavicle_length_scale_m={c}": {"trust_clavicle_length_scale_m": c}
+                for c in CLAVICLE_SCALES_M})
+    return out
 
 
 def main(folder: Path) -> None:
-    settings = {f"{placement} w={w}": {"placement": placement, "length_prior_weight": w}
-                for placement in PLACEMENTS for w in WEIGHTS}
+    grid = settings()
     per_trial, length_errors = {}, {}
     for kinect, vicon in paired_trials(folder):
         tracker, targets = read(kinect, format="keraal_kinect"), read(vicon, format="keraal_vicon")
         streams = {"raw": Stream(tracker.positions, None, "the tracker's own joints")}
-        for name, overrides in settings.items():
+        for name, overrides in grid.items():
             streams[name] = kinfilter_stream(tracker, True, None, overrides)
         metrics = experiment1.run(tracker, targets, streams).metrics
         name = trial_name(kinect)
-        per_trial[name] = ablation.rows(metrics, list(settings))
+        per_trial[name] = ablation.rows(metrics, list(grid))
         length_errors[name] = metrics["limb_length_errors_mm"]
         print(f"evaluated {name}", file=sys.stderr)
     print("| setting | CTK worst joint (x raw) | RTK and ELK mean (x raw) | largest jitter (x raw) "
           "| largest lag (ms) | arm lengths vs SCoRE (mm) |")
     print("|---|---|---|---|---|---|")
-    for setting in settings:
+    for setting in grid:
         rows = {trial: {ablation.DEFAULT_STREAM: table[setting]} for trial, table in per_trial.items()}
         errors = {trial: {ablation.DEFAULT_STREAM: e[setting]} for trial, e in length_errors.items()}
         measured = [g["measured"] for g in ablation.goals(rows, errors)]
