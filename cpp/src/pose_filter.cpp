@@ -214,6 +214,9 @@ void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& f
   const Frames frames = side_frames(gated);
   std::array<std::array<Vec3, 3>, kLimbCount> chains;
   std::array<bool, kLimbCount> beyond_reach{};
+  // `fit`: each limb's root as observed, and the inverse confidence of its three joints.
+  std::array<Vec3, kLimbCount> observed_roots;
+  std::array<std::array<double, 3>, kLimbCount> inverse{};
   for (int l = 0; l < kLimbCount; ++l) {
     const LimbJoints& j = profile_.limbs[l];
     const double l1 = model_.bone_lengths_m[2 * l];
@@ -224,31 +227,11 @@ void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& f
     if (placement == Placement::fit) {
       // A target beyond reach is approached stretched along the line to it (Fig. 4d) before the
       // fit, so an object in the hand cannot drag the shoulder toward it.
-      const Vec3 root = x[0];
-      const Vec3 reach = x[2] - root;
+      observed_roots[l] = x[0];
+      const Vec3 reach = x[2] - x[0];
       beyond_reach[l] = reach.norm() > l1 + l2;
-      if (beyond_reach[l]) x[2] = root + reach * ((l1 + l2) / reach.norm());
-      // Weighted projection onto the two length constraints, in turn (Gauss-Seidel): each moves
-      // its two joints along their line in inverse proportion to their confidence.
-      const double inverse[3] = {1.0 / weight[j.root], 1.0 / weight[j.middle], 1.0 / weight[j.end]};
-      const auto project = [&](int a, int b, double length) {
-        const Vec3 d = x[b] - x[a];
-        const double n = d.norm();
-        if (n < 1e-12) return;
-        const Vec3 correction = (n - length) / n * d;
-        const double sum = inverse[a] + inverse[b];
-        x[a] += inverse[a] / sum * correction;
-        x[b] -= inverse[b] / sum * correction;
-      };
-      for (int it = 0; it < config_.fit_iterations; ++it) {
-        project(0, 1, l1);
-        project(1, 2, l2);
-      }
-      // The root belongs to the trunk too: it takes at most its share of the correction.
-      const Vec3 shift = x[0] - root;
-      if (shift.norm() > config_.fit_max_root_shift_m) {
-        x[0] = root + shift * (config_.fit_max_root_shift_m / shift.norm());
-      }
+      if (beyond_reach[l]) x[2] = x[0] + reach * ((l1 + l2) / reach.norm());
+      inverse[l] = {1.0 / weight[j.root], 1.0 / weight[j.middle], 1.0 / weight[j.end]};
     } else if (placement == Placement::angles) {
       // Forward kinematics of the tracker's joint angles (Sec. 3's model, Eq. (2)'s chain): each
       // joint moves only along its own bone. A bone the tracker collapsed onto a point keeps
@@ -263,6 +246,35 @@ void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& f
       const Vec3 lower = direction(x[1], x[2], j.middle, j.end);
       x[1] = x[0] + l1 * upper;
       x[2] = x[1] + l2 * lower;
+    }
+  }
+  if (placement == Placement::fit) {
+    // Weighted projection onto the two length constraints, in turn (Gauss-Seidel): each moves
+    // its two joints along their line in inverse proportion to their confidence. The four limbs
+    // go in step: each limb's chain of square roots and divisions waits on itself, and the
+    // other limbs' fill those waits (one limb at a time, this loop was a fifth of a frame).
+    const auto project = [&](int l, int a, int b, double length) {
+      auto& x = chains[l];
+      const Vec3 d = x[b] - x[a];
+      const double n = d.norm();
+      if (n < 1e-12) return;
+      const Vec3 correction = (n - length) / n * d;
+      const double sum = inverse[l][a] + inverse[l][b];
+      x[a] += inverse[l][a] / sum * correction;
+      x[b] -= inverse[l][b] / sum * correction;
+    };
+    for (int it = 0; it < config_.fit_iterations; ++it) {
+      for (int l = 0; l < kLimbCount; ++l) {
+        project(l, 0, 1, model_.bone_lengths_m[2 * l]);
+        project(l, 1, 2, model_.bone_lengths_m[2 * l + 1]);
+      }
+    }
+    // The root belongs to the trunk too: it takes at most its share of the correction.
+    for (int l = 0; l < kLimbCount; ++l) {
+      const Vec3 shift = chains[l][0] - observed_roots[l];
+      if (shift.norm() > config_.fit_max_root_shift_m) {
+        chains[l][0] = observed_roots[l] + shift * (config_.fit_max_root_shift_m / shift.norm());
+      }
     }
   }
 
