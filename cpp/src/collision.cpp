@@ -111,13 +111,20 @@ struct Swept {
 // One placed shape: its geometry, the geometry's world transform and its world bounding box.
 struct Placed {
   const Geometry* geometry = nullptr;
+  // A default limb capsule's transform is made only when FCL reads it (CollisionScene's
+  // frame_of): the exact tests and the push-out read its axis alone, and the IK places and tests
+  // thousands of them a second.
   fcl::Transform3d tf = fcl::Transform3d::Identity();
   Vec3 lo = Vec3::Zero();
   Vec3 hi = Vec3::Zero();
-  // A default limb capsule's axis and radius, for the push-out; radius < 0 for other shapes.
+  // A default limb capsule's axis (unit direction `axis_z`) and radius; radius < 0 for other
+  // shapes.
   Vec3 axis_from = Vec3::Zero();
   Vec3 axis_to = Vec3::Zero();
+  Vec3 axis_z = Vec3::Zero();
   double radius = -1.0;
+  // The default limb capsule's segment, -1 for other shapes (whose `tf` is made with them).
+  int capsule_segment = -1;
 };
 
 // The point of segment [a, b] nearest p.
@@ -313,25 +320,35 @@ struct CollisionScene::Impl {
     return {from, unit_or(along, -trunk.up)};
   }
 
-  // A segment of a limb chain with its default capsule (no mesh), as the exact tests read it.
-  Swept limb_capsule(int segment, const Vec3& root, const Vec3& middle, const Vec3& end) const {
-    const Axis a = limb_axis(segment, root, middle, end);
-    return {a.from, a.from + model->length[segment] * a.z, model->radius[segment]};
+  // A limb segment's frame (a mesh's, and its default capsule's before centring).
+  fcl::Transform3d limb_frame(int segment, const Vec3& from, const Vec3& z) const {
+    const Vec3& right = is_arm(limb_of(segment)) ? trunk.chest_right : trunk.hips_right;
+    return segment_frame(from, z, right, trunk.fwd);
   }
 
-  // The world placement of one segment of a limb chain.
+  // The world placement of one segment of a limb chain. A default capsule's box is its exact
+  // one, its axis's box grown by the radius (tighter than the rotated box of FCL's local one).
   Placed limb_segment(int segment, const Vec3& root, const Vec3& middle, const Vec3& end) const {
     const Axis a = limb_axis(segment, root, middle, end);
-    const Vec3& right = is_arm(limb_of(segment)) ? trunk.chest_right : trunk.hips_right;
-    const fcl::Transform3d frame = segment_frame(a.from, a.z, right, trunk.fwd);
-    if (const auto& m = model->mesh[segment]) return place(m.get(), frame);
-    fcl::Transform3d tf = frame;
-    tf.translation() += 0.5 * model->length[segment] * a.z;  // FCL capsules are centred on z
-    Placed p = place(model->primitive[segment].get(), tf);
+    if (const auto& m = model->mesh[segment]) return place(m.get(), limb_frame(segment, a.from, a.z));
+    Placed p;
+    p.geometry = model->primitive[segment].get();
     p.axis_from = a.from;
     p.axis_to = a.from + model->length[segment] * a.z;
+    p.axis_z = a.z;
     p.radius = model->radius[segment];
+    p.capsule_segment = segment;
+    p.lo = p.axis_from.cwiseMin(p.axis_to).array() - p.radius;
+    p.hi = p.axis_from.cwiseMax(p.axis_to).array() + p.radius;
     return p;
+  }
+
+  // The world transform FCL reads.
+  fcl::Transform3d frame_of(const Placed& p) const {
+    if (p.capsule_segment < 0) return p.tf;
+    fcl::Transform3d tf = limb_frame(p.capsule_segment, p.axis_from, p.axis_z);
+    tf.translation() += 0.5 * model->length[p.capsule_segment] * p.axis_z;  // FCL capsules are centred on z
+    return tf;
   }
 
   bool overlap(const Placed& a, const Placed& b) const {
@@ -341,13 +358,13 @@ struct CollisionScene::Impl {
 
   // Two capsules' penetration depth: FCL's analytic capsule-capsule distance, signed (negative
   // when they penetrate), is exact and much cheaper than the contacts of its GJK/MPR collide.
-  static std::optional<double> capsule_distance(const Placed& a, const Placed& b) {
+  std::optional<double> capsule_distance(const Placed& a, const Placed& b) const {
     if (a.geometry->getNodeType() != fcl::GEOM_CAPSULE || b.geometry->getNodeType() != fcl::GEOM_CAPSULE) {
       return std::nullopt;
     }
     const fcl::DistanceRequestd request;
     fcl::DistanceResultd result;
-    fcl::distance(a.geometry, a.tf, b.geometry, b.tf, request, result);
+    fcl::distance(a.geometry, frame_of(a), b.geometry, frame_of(b), request, result);
     return result.min_distance;
   }
 
@@ -388,7 +405,7 @@ struct CollisionScene::Impl {
     if (const auto exact = primitive_intersect(a, b)) return *exact;
     const fcl::CollisionRequestd request;
     fcl::CollisionResultd result;
-    fcl::collide(a.geometry, a.tf, b.geometry, b.tf, request, result);
+    fcl::collide(a.geometry, frame_of(a), b.geometry, frame_of(b), request, result);
     return result.isCollision();
   }
 
@@ -397,7 +414,7 @@ struct CollisionScene::Impl {
     if (const auto d = capsule_distance(a, b)) return std::max(0.0, -*d);
     fcl::CollisionRequestd request(100, true);
     fcl::CollisionResultd result;
-    fcl::collide(a.geometry, a.tf, b.geometry, b.tf, request, result);
+    fcl::collide(a.geometry, frame_of(a), b.geometry, frame_of(b), request, result);
     double worst = 0.0;
     for (std::size_t i = 0; i < result.numContacts(); ++i) {
       worst = std::max(worst, result.getContact(i).penetration_depth);
@@ -435,29 +452,10 @@ bool CollisionScene::limb_collides(int limb, const Vec3& root, const Vec3& middl
   const Impl& s = *impl_;
   for (const int seg : kLimbSegments[limb]) {
     if (seg < 0) continue;
-    if (s.model->mesh[seg]) {
-      const Placed mine = s.limb_segment(seg, root, middle, end);
-      // Sec. 3, Fig. 3: the detailed shapes only where the bounding boxes collide.
-      if (s.any_against(limb, seg, [&](const Placed& other) {
-            return s.overlap(mine, other) && s.intersect(mine, other);
-          })) {
-        return true;
-      }
-      continue;
-    }
-    // A default capsule: its axis and its exact box are all the tests need but against a mesh,
-    // so the frame FCL would want is made only then.
-    const Swept capsule = s.limb_capsule(seg, root, middle, end);
-    Placed box;
-    box.lo = capsule.from.cwiseMin(capsule.to).array() - capsule.radius;
-    box.hi = capsule.from.cwiseMax(capsule.to).array() + capsule.radius;
+    const Placed mine = s.limb_segment(seg, root, middle, end);
+    // Sec. 3, Fig. 3: the detailed shapes only where the bounding boxes collide.
     if (s.any_against(limb, seg, [&](const Placed& other) {
-          if (!s.overlap(box, other)) return false;
-          if (const auto exact = Impl::swept_intersect(capsule, other)) {
-            ++s.stats.narrow_tests;
-            return *exact;
-          }
-          return s.intersect(s.limb_segment(seg, root, middle, end), other);
+          return s.overlap(mine, other) && s.intersect(mine, other);
         })) {
       return true;
     }
@@ -797,9 +795,10 @@ std::vector<PlacedShape> SelfCollision::shapes(const Eigen::Ref<const PositionsM
     const Placed& placed = *scene.impl_->segments[seg];
     PlacedShape shape;
     shape.segment = static_cast<Segment>(seg);
-    shape.rotation = placed.tf.linear();
+    const fcl::Transform3d tf = scene.impl_->frame_of(placed);
+    shape.rotation = tf.linear();
     const LocalBox box = local_box(*placed.geometry);
-    shape.center = placed.tf * box.center;
+    shape.center = tf * box.center;
     if (const auto* sphere = dynamic_cast<const fcl::Sphered*>(placed.geometry)) {
       shape.kind = PlacedShape::Kind::sphere;
       shape.radius_m = sphere->radius;
