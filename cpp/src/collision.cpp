@@ -294,6 +294,8 @@ struct CollisionScene::Impl {
   std::array<std::optional<Placed>, kLimbCount> root_balls;
   // The model's pairs, less those this pose makes unsatisfiable (see SelfCollision::scene).
   std::array<std::array<bool, kSegmentCount>, kSegmentCount> checked{};
+  // Whether any segment of a limb is checked against a segment: the IK asks for every candidate.
+  std::array<std::array<bool, kSegmentCount>, kLimbCount> limb_checked{};
   mutable CollisionStats stats;
 
   static Placed place(const Geometry* g, const fcl::Transform3d& tf) {
@@ -318,6 +320,12 @@ struct CollisionScene::Impl {
     const Vec3 from = index == 0 ? root : (index == 1 ? middle : end);
     const Vec3 along = index == 0 ? Vec3(middle - root) : Vec3(end - middle);
     return {from, unit_or(along, -trunk.up)};
+  }
+
+  // A segment of a limb chain with its default capsule (no mesh), as the exact tests read it.
+  Swept limb_capsule(int segment, const Vec3& root, const Vec3& middle, const Vec3& end) const {
+    const Axis a = limb_axis(segment, root, middle, end);
+    return {a.from, a.from + model->length[segment] * a.z, model->radius[segment]};
   }
 
   // A limb segment's frame (a mesh's, and its default capsule's before centring).
@@ -421,23 +429,6 @@ struct CollisionScene::Impl {
     }
     return worst;
   }
-
-  // The placed segments and root balls a segment of `limb` is checked against.
-  template <typename Visit>
-  bool any_against(int limb, int segment, const Visit& visit) const {
-    for (int t = 0; t < kSegmentCount; ++t) {
-      if (segments[t] && limb_of(t) != limb && checked[segment][t] && visit(*segments[t])) {
-        return true;
-      }
-    }
-    for (int l = 0; l < kLimbCount; ++l) {
-      if (root_balls[l] && l != limb && checked[segment][kLimbSegments[l][0]] &&
-          visit(*root_balls[l])) {
-        return true;
-      }
-    }
-    return false;
-  }
 };
 
 CollisionScene::CollisionScene(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -450,15 +441,57 @@ const CollisionStats& CollisionScene::stats() const { return impl_->stats; }
 bool CollisionScene::limb_collides(int limb, const Vec3& root, const Vec3& middle,
                                    const Vec3& end) const {
   const Impl& s = *impl_;
+  // Each segment's bounding box: a default capsule's exact one, since its axis and radius are
+  // all the tests need but against a mesh (the placement FCL would want is made only then).
+  struct Part {
+    int segment;
+    Swept capsule;
+    Placed box;
+  };
+  std::array<Part, 3> parts;
+  int count = 0;
+  // The box around them all: a shape that misses it meets no segment of the chain, so most
+  // shapes cost one box test for the whole chain instead of one per segment.
+  Placed chain;
+  chain.lo = Vec3::Constant(std::numeric_limits<double>::infinity());
+  chain.hi = -chain.lo;
   for (const int seg : kLimbSegments[limb]) {
     if (seg < 0) continue;
-    const Placed mine = s.limb_segment(seg, root, middle, end);
-    // Sec. 3, Fig. 3: the detailed shapes only where the bounding boxes collide.
-    if (s.any_against(limb, seg, [&](const Placed& other) {
-          return s.overlap(mine, other) && s.intersect(mine, other);
-        })) {
-      return true;
+    Part& part = parts[count++];
+    part.segment = seg;
+    if (s.model->mesh[seg]) {
+      part.box = s.limb_segment(seg, root, middle, end);
+    } else {
+      part.capsule = s.limb_capsule(seg, root, middle, end);
+      part.box.lo = part.capsule.from.cwiseMin(part.capsule.to).array() - part.capsule.radius;
+      part.box.hi = part.capsule.from.cwiseMax(part.capsule.to).array() + part.capsule.radius;
     }
+    chain.lo = chain.lo.cwiseMin(part.box.lo);
+    chain.hi = chain.hi.cwiseMax(part.box.hi);
+  }
+  // Sec. 3, Fig. 3: the detailed shapes only where the bounding boxes collide.
+  const auto meets = [&](const Part& part, const Placed& other) {
+    if (!s.overlap(part.box, other)) return false;
+    if (s.model->mesh[part.segment]) return s.intersect(part.box, other);
+    if (const auto exact = Impl::swept_intersect(part.capsule, other)) {
+      ++s.stats.narrow_tests;
+      return *exact;
+    }
+    return s.intersect(s.limb_segment(part.segment, root, middle, end), other);
+  };
+  // `other` stands for segment `target` in the pairs (a root ball for its limb's proximal one).
+  const auto against = [&](int target, const Placed& other) {
+    if (!s.limb_checked[limb][target] || !s.overlap(chain, other)) return false;
+    for (int i = 0; i < count; ++i) {
+      if (s.checked[parts[i].segment][target] && meets(parts[i], other)) return true;
+    }
+    return false;
+  };
+  for (int t = 0; t < kSegmentCount; ++t) {
+    if (s.segments[t] && limb_of(t) != limb && against(t, *s.segments[t])) return true;
+  }
+  for (int l = 0; l < kLimbCount; ++l) {
+    if (s.root_balls[l] && l != limb && against(kLimbSegments[l][0], *s.root_balls[l])) return true;
   }
   return false;
 }
@@ -715,6 +748,13 @@ CollisionScene SelfCollision::scene(const PositionsMatrix& positions) const {
           s->intersect(*s->root_balls[l], *s->segments[body])) {
         s->checked[proximal][body] = s->checked[body][proximal] = false;
       }
+    }
+  }
+  for (int l = 0; l < kLimbCount; ++l) {
+    for (int t = 0; t < kSegmentCount; ++t) {
+      bool& any = s->limb_checked[l][t];
+      any = false;
+      for (const int seg : kLimbSegments[l]) any = any || (seg >= 0 && s->checked[seg][t]);
     }
   }
   s->stats = CollisionStats{};
