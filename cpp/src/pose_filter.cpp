@@ -214,9 +214,10 @@ void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& f
   const Frames frames = side_frames(gated);
   std::array<std::array<Vec3, 3>, kLimbCount> chains;
   std::array<bool, kLimbCount> beyond_reach{};
-  // `fit`: each limb's root as observed, and the inverse confidence of its three joints.
+  // `fit`: each limb's root as observed, and for each of its two bones the shares of the
+  // correction its two joints take (in inverse proportion to their confidence).
   std::array<Vec3, kLimbCount> observed_roots;
-  std::array<std::array<double, 3>, kLimbCount> inverse{};
+  std::array<std::array<std::array<double, 2>, 2>, kLimbCount> shares{};
   for (int l = 0; l < kLimbCount; ++l) {
     const LimbJoints& j = profile_.limbs[l];
     const double l1 = model_.bone_lengths_m[2 * l];
@@ -231,7 +232,11 @@ void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& f
       const Vec3 reach = x[2] - x[0];
       beyond_reach[l] = reach.norm() > l1 + l2;
       if (beyond_reach[l]) x[2] = x[0] + reach * ((l1 + l2) / reach.norm());
-      inverse[l] = {1.0 / weight[j.root], 1.0 / weight[j.middle], 1.0 / weight[j.end]};
+      const double inverse[3] = {1.0 / weight[j.root], 1.0 / weight[j.middle], 1.0 / weight[j.end]};
+      for (int bone = 0; bone < 2; ++bone) {
+        const double sum = inverse[bone] + inverse[bone + 1];
+        shares[l][bone] = {inverse[bone] / sum, inverse[bone + 1] / sum};
+      }
     } else if (placement == Placement::angles) {
       // Forward kinematics of the tracker's joint angles (Sec. 3's model, Eq. (2)'s chain): each
       // joint moves only along its own bone. A bone the tracker collapsed onto a point keeps
@@ -250,23 +255,22 @@ void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& f
   }
   if (placement == Placement::fit) {
     // Weighted projection onto the two length constraints, in turn (Gauss-Seidel): each moves
-    // its two joints along their line in inverse proportion to their confidence. The four limbs
+    // its two joints along their line by their shares of the correction. The four limbs
     // go in step: each limb's chain of square roots and divisions waits on itself, and the
     // other limbs' fill those waits (one limb at a time, this loop was a fifth of a frame).
-    const auto project = [&](int l, int a, int b, double length) {
+    const auto project = [&](int l, int bone) {
       auto& x = chains[l];
-      const Vec3 d = x[b] - x[a];
+      const Vec3 d = x[bone + 1] - x[bone];
       const double n = d.norm();
       if (n < 1e-12) return;
-      const Vec3 correction = (n - length) / n * d;
-      const double sum = inverse[l][a] + inverse[l][b];
-      x[a] += inverse[l][a] / sum * correction;
-      x[b] -= inverse[l][b] / sum * correction;
+      const Vec3 correction = (n - model_.bone_lengths_m[2 * l + bone]) / n * d;
+      x[bone] += shares[l][bone][0] * correction;
+      x[bone + 1] -= shares[l][bone][1] * correction;
     };
     for (int it = 0; it < config_.fit_iterations; ++it) {
       for (int l = 0; l < kLimbCount; ++l) {
-        project(l, 0, 1, model_.bone_lengths_m[2 * l]);
-        project(l, 1, 2, model_.bone_lengths_m[2 * l + 1]);
+        project(l, 0);
+        project(l, 1);
       }
     }
     // The root belongs to the trunk too: it takes at most its share of the correction.
