@@ -239,6 +239,9 @@ struct SelfCollision::Impl {
   double radius_scale = 1.0;
   double clearance_m = 0.0;
   std::array<std::array<bool, kSegmentCount>, kSegmentCount> checked{};
+  // Whether any segment of a limb is checked against a segment, for the IK's pre-test of a
+  // whole chain (a pose only drops pairs, so this holds for every scene).
+  std::array<std::array<bool, kSegmentCount>, kLimbCount> limb_checked{};
 
   double height_m = 0.0;
   std::array<double, kSegmentCount> radius{};   // default shapes: capsule / sphere radius, box half depth
@@ -294,8 +297,6 @@ struct CollisionScene::Impl {
   std::array<std::optional<Placed>, kLimbCount> root_balls;
   // The model's pairs, less those this pose makes unsatisfiable (see SelfCollision::scene).
   std::array<std::array<bool, kSegmentCount>, kSegmentCount> checked{};
-  // Whether any segment of a limb is checked against a segment: the IK asks for every candidate.
-  std::array<std::array<bool, kSegmentCount>, kLimbCount> limb_checked{};
   mutable CollisionStats stats;
 
   static Placed place(const Geometry* g, const fcl::Transform3d& tf) {
@@ -359,10 +360,11 @@ struct CollisionScene::Impl {
     return tf;
   }
 
-  bool overlap(const Placed& a, const Placed& b) const {
+  bool overlap(const Vec3& lo, const Vec3& hi, const Placed& b) const {
     ++stats.broad_tests;
-    return (a.lo.array() <= b.hi.array()).all() && (b.lo.array() <= a.hi.array()).all();
+    return (lo.array() <= b.hi.array()).all() && (b.lo.array() <= hi.array()).all();
   }
+  bool overlap(const Placed& a, const Placed& b) const { return overlap(a.lo, a.hi, b); }
 
   // Two capsules' penetration depth: FCL's analytic capsule-capsule distance, signed (negative
   // when they penetrate), is exact and much cheaper than the contacts of its GJK/MPR collide.
@@ -446,33 +448,35 @@ bool CollisionScene::limb_collides(int limb, const Vec3& root, const Vec3& middl
   struct Part {
     int segment;
     Swept capsule;
-    Placed box;
+    Vec3 lo, hi;
+    std::optional<Placed> mesh;
   };
   std::array<Part, 3> parts;
   int count = 0;
   // The box around them all: a shape that misses it meets no segment of the chain, so most
   // shapes cost one box test for the whole chain instead of one per segment.
-  Placed chain;
-  chain.lo = Vec3::Constant(std::numeric_limits<double>::infinity());
-  chain.hi = -chain.lo;
+  Vec3 chain_lo = Vec3::Constant(std::numeric_limits<double>::infinity());
+  Vec3 chain_hi = -chain_lo;
   for (const int seg : kLimbSegments[limb]) {
     if (seg < 0) continue;
     Part& part = parts[count++];
     part.segment = seg;
     if (s.model->mesh[seg]) {
-      part.box = s.limb_segment(seg, root, middle, end);
+      part.mesh = s.limb_segment(seg, root, middle, end);
+      part.lo = part.mesh->lo;
+      part.hi = part.mesh->hi;
     } else {
       part.capsule = s.limb_capsule(seg, root, middle, end);
-      part.box.lo = part.capsule.from.cwiseMin(part.capsule.to).array() - part.capsule.radius;
-      part.box.hi = part.capsule.from.cwiseMax(part.capsule.to).array() + part.capsule.radius;
+      part.lo = part.capsule.from.cwiseMin(part.capsule.to).array() - part.capsule.radius;
+      part.hi = part.capsule.from.cwiseMax(part.capsule.to).array() + part.capsule.radius;
     }
-    chain.lo = chain.lo.cwiseMin(part.box.lo);
-    chain.hi = chain.hi.cwiseMax(part.box.hi);
+    chain_lo = chain_lo.cwiseMin(part.lo);
+    chain_hi = chain_hi.cwiseMax(part.hi);
   }
   // Sec. 3, Fig. 3: the detailed shapes only where the bounding boxes collide.
   const auto meets = [&](const Part& part, const Placed& other) {
-    if (!s.overlap(part.box, other)) return false;
-    if (s.model->mesh[part.segment]) return s.intersect(part.box, other);
+    if (!s.overlap(part.lo, part.hi, other)) return false;
+    if (part.mesh) return s.intersect(*part.mesh, other);
     if (const auto exact = Impl::swept_intersect(part.capsule, other)) {
       ++s.stats.narrow_tests;
       return *exact;
@@ -481,7 +485,7 @@ bool CollisionScene::limb_collides(int limb, const Vec3& root, const Vec3& middl
   };
   // `other` stands for segment `target` in the pairs (a root ball for its limb's proximal one).
   const auto against = [&](int target, const Placed& other) {
-    if (!s.limb_checked[limb][target] || !s.overlap(chain, other)) return false;
+    if (!s.model->limb_checked[limb][target] || !s.overlap(chain_lo, chain_hi, other)) return false;
     for (int i = 0; i < count; ++i) {
       if (s.checked[parts[i].segment][target] && meets(parts[i], other)) return true;
     }
@@ -639,6 +643,13 @@ SelfCollision::SelfCollision(const SkeletonProfile& profile, const BodyModel& mo
     group(shank, kHead, config.leg_trunk);
     group(thigh, kHead, config.leg_trunk);
   }
+  for (int l = 0; l < kLimbCount; ++l) {
+    for (int t = 0; t < kSegmentCount; ++t) {
+      for (const int seg : kLimbSegments[l]) {
+        if (seg >= 0 && m.checked[seg][t]) m.limb_checked[l][t] = true;
+      }
+    }
+  }
   m.resize(model.bone_lengths_m);
 }
 
@@ -748,13 +759,6 @@ CollisionScene SelfCollision::scene(const PositionsMatrix& positions) const {
           s->intersect(*s->root_balls[l], *s->segments[body])) {
         s->checked[proximal][body] = s->checked[body][proximal] = false;
       }
-    }
-  }
-  for (int l = 0; l < kLimbCount; ++l) {
-    for (int t = 0; t < kSegmentCount; ++t) {
-      bool& any = s->limb_checked[l][t];
-      any = false;
-      for (const int seg : kLimbSegments[l]) any = any || (seg >= 0 && s->checked[seg][t]);
     }
   }
   s->stats = CollisionStats{};
