@@ -12,11 +12,18 @@
 namespace kinfilter {
 
 void PoseFilter::place_followers(PositionsMatrix& out, const PositionsMatrix& seen) const {
-  // Joints with no role turn rigidly with their segment.
+  // Joints with no role turn rigidly with their segment. Followers of one segment come in a row
+  // (a hand's three): its turn is made once for them, while none of them moves its ends.
+  const FollowerJoint* turned = nullptr;
+  Eigen::Quaterniond turn;
   for (const auto& f : profile_.followers) {
-    const Vec3 before = seen.row(f.anchor).transpose() - seen.row(f.base).transpose();
-    const Vec3 after = out.row(f.anchor).transpose() - out.row(f.base).transpose();
-    const Eigen::Quaterniond turn = Eigen::Quaterniond::FromTwoVectors(before, after);
+    if (!turned || f.base != turned->base || f.anchor != turned->anchor || turned->joint == f.base ||
+        turned->joint == f.anchor) {
+      const Vec3 before = seen.row(f.anchor).transpose() - seen.row(f.base).transpose();
+      const Vec3 after = out.row(f.anchor).transpose() - out.row(f.base).transpose();
+      turn = Eigen::Quaterniond::FromTwoVectors(before, after);
+    }
+    turned = &f;
     const Vec3 offset = seen.row(f.joint).transpose() - seen.row(f.anchor).transpose();
     out.row(f.joint) = (out.row(f.anchor).transpose() + turn * offset).transpose();
   }
