@@ -1,0 +1,184 @@
+// The model stage of one pose (a solved keyframe, a smoothed one, an interpolated one): the limbs
+// placed by the placement rule, then each through the IK (Eq. (2)) with its joint limits and
+// against the self-collision scene (Sec. 3), legs first.
+#include <Eigen/Geometry>
+#include <array>
+#include <optional>
+
+#include "kinfilter/pose_filter.hpp"
+
+namespace kinfilter {
+
+PoseFilter::Frames PoseFilter::side_frames(const PositionsMatrix& p) const {
+  const TrunkAxes trunk = trunk_axes(profile_, p);
+  Frames frames;
+  for (int l = 0; l < kLimbCount; ++l) {
+    const Vec3& right = is_arm(l) ? trunk.chest_right : trunk.hips_right;
+    SideFrame& f = frames.side[l];
+    f.up = trunk.up;
+    // Anatomical axes are right-handed: forward = up x right; the left side mirrors `out`.
+    f.fwd = trunk.up.cross(right).normalized();
+    f.out = is_left(l) ? Vec3(-right) : right;
+  }
+  return frames;
+}
+
+void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& flags,
+                             std::array<double, kLimbCount * kAnglesPerLimb>& angles,
+                             const PositionsMatrix& gated, const Eigen::VectorXd& weight,
+                             Placement placement, const Keyframe* previous) const {
+  const Frames frames = side_frames(gated);
+  std::array<std::array<Vec3, 3>, kLimbCount> chains;
+  std::array<bool, kLimbCount> beyond_reach{};
+  // `fit`: each limb's root as observed, and for each of its two bones the shares of the
+  // correction its two joints take (in inverse proportion to their confidence).
+  std::array<Vec3, kLimbCount> observed_roots;
+  std::array<std::array<std::array<double, 2>, 2>, kLimbCount> shares{};
+  for (int l = 0; l < kLimbCount; ++l) {
+    const LimbJoints& j = profile_.limbs[l];
+    const double l1 = model_.bone_lengths_m[2 * l];
+    const double l2 = model_.bone_lengths_m[2 * l + 1];
+    auto& x = chains[l];
+    x = {gated.row(j.root).transpose(), gated.row(j.middle).transpose(),
+         gated.row(j.end).transpose()};
+    if (placement == Placement::fit) {
+      // A target beyond reach is approached stretched along the line to it (Fig. 4d) before the
+      // fit, so an object in the hand cannot drag the shoulder toward it.
+      observed_roots[l] = x[0];
+      const Vec3 reach = x[2] - x[0];
+      beyond_reach[l] = reach.norm() > l1 + l2;
+      if (beyond_reach[l]) x[2] = x[0] + reach * ((l1 + l2) / reach.norm());
+      const double inverse[3] = {1.0 / weight[j.root], 1.0 / weight[j.middle], 1.0 / weight[j.end]};
+      for (int bone = 0; bone < 2; ++bone) {
+        const double sum = inverse[bone] + inverse[bone + 1];
+        shares[l][bone] = {inverse[bone] / sum, inverse[bone + 1] / sum};
+      }
+    } else if (placement == Placement::angles) {
+      // Forward kinematics of the tracker's joint angles (Sec. 3's model, Eq. (2)'s chain): each
+      // joint moves only along its own bone. A bone the tracker collapsed onto a point keeps
+      // the previous pose's direction, or hangs along -up.
+      const auto direction = [&](const Vec3& from, const Vec3& to, int a, int b) {
+        const Vec3 fallback =
+            previous ? Vec3((previous->positions.row(b) - previous->positions.row(a)).transpose())
+                     : Vec3(-frames.side[l].up);
+        return unit_or(to - from, unit_or(fallback, -frames.side[l].up));
+      };
+      const Vec3 upper = direction(x[0], x[1], j.root, j.middle);
+      const Vec3 lower = direction(x[1], x[2], j.middle, j.end);
+      x[1] = x[0] + l1 * upper;
+      x[2] = x[1] + l2 * lower;
+    }
+  }
+  if (placement == Placement::fit) {
+    // Weighted projection onto the two length constraints, in turn (Gauss-Seidel): each moves
+    // its two joints along their line by their shares of the correction. The four limbs
+    // go in step: each limb's chain of square roots and divisions waits on itself, and the
+    // other limbs' fill those waits (one limb at a time, this loop was a fifth of a frame).
+    const auto project = [&](int l, int bone) {
+      auto& x = chains[l];
+      const Vec3 d = x[bone + 1] - x[bone];
+      const double n = d.norm();
+      if (n < 1e-12) return;
+      const Vec3 correction = (n - model_.bone_lengths_m[2 * l + bone]) / n * d;
+      x[bone] += shares[l][bone][0] * correction;
+      x[bone + 1] -= shares[l][bone][1] * correction;
+    };
+    for (int it = 0; it < config_.fit_iterations; ++it) {
+      for (int l = 0; l < kLimbCount; ++l) {
+        project(l, 0);
+        project(l, 1);
+      }
+    }
+    // The root belongs to the trunk too: it takes at most its share of the correction.
+    for (int l = 0; l < kLimbCount; ++l) {
+      const Vec3 shift = chains[l][0] - observed_roots[l];
+      if (shift.norm() > config_.fit_max_root_shift_m) {
+        chains[l][0] = observed_roots[l] + shift * (config_.fit_max_root_shift_m / shift.norm());
+      }
+    }
+  }
+
+  // Self-collision (Sec. 3): the trunk and the limb roots are final from here on, so the scene
+  // the IK checks against is the one of the output pose.
+  std::optional<CollisionScene> scene;
+  if (config_.collision.enabled) {
+    PositionsMatrix rooted = gated;
+    for (int l = 0; l < kLimbCount; ++l) rooted.row(profile_.limbs[l].root) = chains[l][0].transpose();
+    scene.emplace(collision_.scene(rooted));
+  }
+
+  // Legs first: a limb yields to those placed before it, and the tracker's knees are steadier
+  // than its hands, so a hand that meets a thigh moves rather than the knee.
+  for (const int l : {2, 3, 0, 1}) {
+    const LimbJoints& j = profile_.limbs[l];
+    const double l1 = model_.bone_lengths_m[2 * l];
+    const double l2 = model_.bone_lengths_m[2 * l + 1];
+    const auto& x = chains[l];
+    LimbProblem problem;
+    problem.root = x[0];
+    problem.target = x[2];
+    // Eq. (1) already put the previous model elbow in place of an unconfident one.
+    problem.preferred_middle = x[1];
+    if (previous) {
+      const Vec3 previous_root = previous->positions.row(j.root).transpose();
+      problem.previous_end_from_root = Vec3(previous->positions.row(j.end).transpose() - previous_root);
+      problem.previous_middle_from_root =
+          Vec3(previous->positions.row(j.middle).transpose() - previous_root);
+    }
+    problem.proximal_length_m = l1;
+    problem.distal_length_m = l2;
+    problem.frame = frames.side[l];
+    problem.arm = is_arm(l);
+    // What the collision predicate reads and writes, behind one reference: a std::function keeps
+    // a callable of one pointer in place, where three would cost a heap allocation per limb.
+    struct CollisionCheck {
+      const CollisionScene* scene;
+      int limb;
+      bool collided;
+    } check{scene ? &*scene : nullptr, l, false};
+    bool& collided = check.collided;
+    ChainPredicate collision_free;
+    if (scene) {
+      if (is_arm(l)) {
+        // Fig. 4c: a hand or elbow the tracker put inside the head or trunk goes back out on the
+        // side where it was in the previous valid pose.
+        const PositionsMatrix* before = previous ? &previous->positions : nullptr;
+        const auto previous_of = [&](int joint) {
+          return previous ? std::optional<Vec3>(previous->positions.row(joint).transpose())
+                          : std::nullopt;
+        };
+        collided |= scene->push_out_hand(l, problem.target, *problem.preferred_middle, before,
+                                         previous_of(j.end));
+        collided |= scene->push_out(limb_segment(l, 1), *problem.preferred_middle, before,
+                                    previous_of(j.middle));
+      }
+      // A swivel angle or end-effector position that makes a segment penetrate is invalid.
+      collision_free = [&check](const Vec3& root, const Vec3& middle, const Vec3& end) {
+        if (!check.scene->limb_collides(check.limb, root, middle, end)) return true;
+        check.collided = true;
+        return false;
+      };
+    }
+    // Eq. (2): the end effector through the IK; the middle joint read off the model.
+    const LimbSolution s = solve_limb(problem, model_.limits(l), collision_free);
+    if (scene) scene->place_limb(l, x[0], s.middle, s.end);
+    if (collided) {
+      flags[j.middle] |= flag_collision;
+      flags[j.end] |= flag_collision;
+    }
+    out.row(j.root) = x[0].transpose();
+    out.row(j.middle) = s.middle.transpose();
+    out.row(j.end) = s.end.transpose();
+    if (s.out_of_reach || beyond_reach[l]) flags[j.end] |= flag_out_of_reach;
+    if (s.limited) {
+      flags[j.middle] |= flag_limited;
+      flags[j.end] |= flag_limited;
+    }
+    angles[kAnglesPerLimb * l + 0] = s.angles.elevation_plane_rad;
+    angles[kAnglesPerLimb * l + 1] = s.angles.elevation_rad;
+    angles[kAnglesPerLimb * l + 2] = s.angles.rotation_rad;
+    angles[kAnglesPerLimb * l + 3] = s.angles.flexion_rad;
+  }
+}
+
+}  // namespace kinfilter
