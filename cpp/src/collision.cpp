@@ -360,9 +360,13 @@ struct CollisionScene::Impl {
     return tf;
   }
 
+  static bool boxes_overlap(const Vec3& lo, const Vec3& hi, const Placed& b) {
+    return (lo.array() <= b.hi.array()).all() && (b.lo.array() <= hi.array()).all();
+  }
+  // A segment pair's boxes, counted in the stats.
   bool overlap(const Vec3& lo, const Vec3& hi, const Placed& b) const {
     ++stats.broad_tests;
-    return (lo.array() <= b.hi.array()).all() && (b.lo.array() <= hi.array()).all();
+    return boxes_overlap(lo, hi, b);
   }
   bool overlap(const Placed& a, const Placed& b) const { return overlap(a.lo, a.hi, b); }
 
@@ -485,7 +489,9 @@ bool CollisionScene::limb_collides(int limb, const Vec3& root, const Vec3& middl
   };
   // `other` stands for segment `target` in the pairs (a root ball for its limb's proximal one).
   const auto against = [&](int target, const Placed& other) {
-    if (!s.model->limb_checked[limb][target] || !s.overlap(chain_lo, chain_hi, other)) return false;
+    if (!s.model->limb_checked[limb][target] || !Impl::boxes_overlap(chain_lo, chain_hi, other)) {
+      return false;
+    }
     for (int i = 0; i < count; ++i) {
       if (s.checked[parts[i].segment][target] && meets(parts[i], other)) return true;
     }
