@@ -142,6 +142,25 @@ void bind_filter(py::module_& m) {
           "(J,) JointFlag bits.");
   m.def("joint_angle_names", &joint_angle_names, "Names of a pose's joint angles, in order.");
   m.attr("max_coordinate_m") = kMaxCoordinate_m;
+  m.def(
+      "observed_bone_lengths",
+      [](const SkeletonProfile& profile, const DoubleArray& positions, const DoubleArray& confidence,
+         double confidence_threshold) {
+        const py::ssize_t joints = profile.joint_count();
+        require_shape(positions, "positions", {-1, joints, 3}, "T");
+        const py::ssize_t frames = positions.shape(0);
+        require_shape(confidence, "confidence", {frames, joints});
+        const auto lengths = observed_bone_lengths(
+            profile, Eigen::Map<const PositionsMatrix>(positions.data(), frames * joints, 3),
+            Eigen::Map<const Eigen::VectorXd>(confidence.data(), frames * joints), confidence_threshold);
+        return owned_array(lengths.data(), {frames, py::ssize_t{kBoneCount}});
+      },
+      py::arg("profile"), py::arg("positions"), py::arg("confidence"), py::arg("confidence_threshold"),
+      "(T, 8) what each modelled bone (bone_names()) measures in each frame of positions (T, J, 3)\n"
+      "m with confidence (T, J): the distance between its end joints, NaN where either is missing\n"
+      "(non-finite, or beyond max_coordinate_m) or less confident than confidence_threshold, or\n"
+      "where the distance is outside [BodyModel.min_bone_length_m, max_bone_length_m]. The\n"
+      "samples of Eq. (3) that the limb learner averages.");
 
   py::class_<PoseFilter>(m, "PoseFilter", "Algorithm 1 for one tracked person.")
       .def(py::init<const SkeletonProfile&, const BodyModel&, const FilterConfig&>(),

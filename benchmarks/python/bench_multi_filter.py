@@ -1,14 +1,18 @@
 """Six people at 30 Hz through ``kinfilter.MultiFilter.update`` (one Filter with its limb
 learner per body): the three KERAAL Kinect v2 recordings, each twice, 1 m apart, as one
-tracker's frames. Prints the cost of a frame and the share of one core it takes at 30 Hz, CPU
-time, best of several streams.
+tracker's frames. Prints the CPU time of a frame, of a person in it, and the share of one core
+the stream takes at 30 Hz, as the median over several fresh streams (and their range: the
+machine is shared, and a busy moment shows in the spread), against the issue's budget of 1 %;
+and the same stream through six Filters of their own, so that what MultiFilter's bookkeeping
+adds is the difference.
 
-    .venv/bin/python benchmarks/python/bench_multi_filter.py [--repeats 5] [--passes 3]
+    .venv/bin/python benchmarks/python/bench_multi_filter.py [--repeats 9] [--passes 3]
 """
 
 from __future__ import annotations
 
 import argparse
+import statistics
 import time
 from pathlib import Path
 
@@ -19,6 +23,8 @@ import kinfilter
 DATA = Path(__file__).resolve().parents[2] / "tests" / "data" / "keraal"
 PEOPLE = 6
 RATE_HZ = 30.0
+# The issue's budget: six people at 30 Hz in at most 1 % of one core.
+BUDGET_PERCENT = 1.0
 
 
 def six_people() -> np.ndarray:
@@ -51,20 +57,33 @@ def separate_cpu_seconds(people: np.ndarray, passes: int) -> float:
     return time.process_time() - start
 
 
+def percent_of_core(seconds_a_frame: float) -> float:
+    return 100.0 * seconds_a_frame * RATE_HZ
+
+
+def report(name: str, seconds_a_frame: list) -> str:
+    """One line: the median CPU time of a frame and of a person, its share of one core at 30 Hz,
+    and the range of that share over the streams."""
+    median = statistics.median(seconds_a_frame)
+    low, high = percent_of_core(min(seconds_a_frame)), percent_of_core(max(seconds_a_frame))
+    return (f"{name:22s} {median * 1e6:6.0f} µs a frame, {median * 1e6 / PEOPLE:4.0f} µs a person: "
+            f"{percent_of_core(median):.2f} % of one core (streams {low:.2f} to {high:.2f} %)")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=5, help="streams timed; the best is kept")
+    parser.add_argument("--repeats", type=int, default=9, help="fresh streams timed; the median counts")
     parser.add_argument("--passes", type=int, default=3, help="times each stream plays the recordings")
     args = parser.parse_args()
     people = six_people()
     frames = len(people) * args.passes
-    best = min(stream_cpu_seconds(people, args.passes) for _ in range(args.repeats))
-    per_frame = best / frames
-    alone = min(separate_cpu_seconds(people, args.passes) for _ in range(args.repeats)) / frames
-    print(f"{PEOPLE} people, {frames} frames a stream, best of {args.repeats}: "
-          f"{per_frame * 1e6:.0f} µs CPU a frame ({per_frame * 1e6 / PEOPLE:.0f} µs a person), "
-          f"{100 * per_frame * RATE_HZ:.2f} % of one core at {RATE_HZ:g} Hz; six Filters of their own "
-          f"{alone * 1e6:.0f} µs a frame ({100 * alone * RATE_HZ:.2f} %)")
+    multi = [stream_cpu_seconds(people, args.passes) / frames for _ in range(args.repeats)]
+    alone = [separate_cpu_seconds(people, args.passes) / frames for _ in range(args.repeats)]
+    print(f"{PEOPLE} people at {RATE_HZ:g} Hz, {frames} frames a stream, CPU time, median of {args.repeats} streams:")
+    print(report("MultiFilter.update", multi))
+    print(report("six Filter.update", alone))
+    verdict = "within" if percent_of_core(statistics.median(multi)) <= BUDGET_PERCENT else "over"
+    print(f"MultiFilter: {verdict} the budget of {BUDGET_PERCENT:g} % of one core")
 
 
 if __name__ == "__main__":

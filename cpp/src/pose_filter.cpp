@@ -2,8 +2,9 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <iterator>
 #include <cmath>
+#include <iterator>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -51,6 +52,45 @@ void check_units(const SkeletonProfile& profile, const Eigen::Ref<const Position
       << " m); positions are in metres: millimetres?";
     throw std::invalid_argument(s.str());
   }
+}
+
+Eigen::Matrix<double, Eigen::Dynamic, kBoneCount, Eigen::RowMajor> observed_bone_lengths(
+    const SkeletonProfile& profile, const Eigen::Ref<const PositionsMatrix>& positions,
+    const Eigen::Ref<const Eigen::VectorXd>& confidence, double confidence_threshold) {
+  const Eigen::Index joints = profile.joint_count();
+  if (confidence.size() != positions.rows()) {
+    throw std::invalid_argument("confidence: expected " + std::to_string(positions.rows()) +
+                                " values, one per joint of each frame, got " +
+                                std::to_string(confidence.size()));
+  }
+  if (positions.rows() % joints != 0) {
+    throw std::invalid_argument("positions: expected a multiple of " + std::to_string(joints) +
+                                " joints (frames of profile '" + profile.name + "'), got " +
+                                std::to_string(positions.rows()));
+  }
+  const Eigen::Index frames = positions.rows() / joints;
+  const auto bones = profile.modelled_bones();
+  Eigen::Matrix<double, Eigen::Dynamic, kBoneCount, Eigen::RowMajor> out(frames, kBoneCount);
+  for (Eigen::Index t = 0; t < frames; ++t) {
+    const Eigen::Index first = t * joints;
+    const auto usable = [&](int j) {
+      const auto row = static_cast<int>(first + j);
+      return confidence[row] >= confidence_threshold && usable_row(positions, row);
+    };
+    for (int b = 0; b < kBoneCount; ++b) {
+      const int root = bones[b][0], tip = bones[b][1];
+      double length = std::numeric_limits<double>::quiet_NaN();
+      if (usable(root) && usable(tip)) {
+        const double dx = positions(first + tip, 0) - positions(first + root, 0);
+        const double dy = positions(first + tip, 1) - positions(first + root, 1);
+        const double dz = positions(first + tip, 2) - positions(first + root, 2);
+        const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
+        if (d >= BodyModel::min_bone_length_m && d <= BodyModel::max_bone_length_m) length = d;
+      }
+      out(t, b) = length;
+    }
+  }
+  return out;
 }
 
 const std::array<std::string, kLimbCount * kAnglesPerLimb>& joint_angle_names() {

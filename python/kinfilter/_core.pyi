@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['BodyModel', 'BodyRoster', 'Capture', 'CaptureError', 'CaptureOptions', 'CaptureStats', 'CollisionConfig', 'DepthFrame', 'DepthIntrinsics', 'DeviceInfo', 'FilterConfig', 'FollowerJoint', 'Frame', 'HoltConfig', 'HoltFilter', 'Interpolation', 'JointFlag', 'KeraalFileSkeletonSource', 'LimbJoints', 'LimbLimits', 'MultiFilter', 'MultiFilterConfig', 'NiteSkeletonSource', 'OneEuroConfig', 'OneEuroFilter', 'PERFORMER_FILE_VERSION', 'Performer', 'PlacedShape', 'Placement', 'Pose', 'PoseFilter', 'RecordingInfo', 'SelfCollision', 'SensorType', 'Skeleton', 'SkeletonProfile', 'SkeletonSource', 'SmootherConfig', 'StandInConfig', 'StandInMode', 'StreamInfo', 'TrustConfig', 'VideoMode', 'bone_names', 'built_with_openni2', 'contini_ratios', 'depth_intrinsics', 'frame_times_ns', 'interpolation_delay_frames', 'joint_angle_names', 'limb_names', 'list_devices', 'load_openni2', 'load_performer', 'max_coordinate_m', 'openni2_library_path', 'profile', 'profile_names', 'read_keraal_kinect_table', 'record', 'recording_info', 'segment_names']
+__all__: list[str] = ['BodyModel', 'BodyRoster', 'Capture', 'CaptureError', 'CaptureOptions', 'CaptureStats', 'CollisionConfig', 'DepthFrame', 'DepthIntrinsics', 'DeviceInfo', 'FilterConfig', 'FollowerJoint', 'Frame', 'HoltConfig', 'HoltFilter', 'Interpolation', 'JointFlag', 'KeraalFileSkeletonSource', 'LimbJoints', 'LimbLimits', 'MultiFilter', 'MultiFilterConfig', 'NiteSkeletonSource', 'OneEuroConfig', 'OneEuroFilter', 'PERFORMER_FILE_VERSION', 'Performer', 'PlacedShape', 'Placement', 'Pose', 'PoseFilter', 'RecordingInfo', 'SelfCollision', 'SensorType', 'Skeleton', 'SkeletonProfile', 'SkeletonSource', 'SmootherConfig', 'StandInConfig', 'StandInMode', 'StreamInfo', 'TrustConfig', 'VideoMode', 'bone_names', 'built_with_openni2', 'contini_ratios', 'depth_intrinsics', 'frame_times_ns', 'interpolation_delay_frames', 'joint_angle_names', 'limb_names', 'list_devices', 'load_openni2', 'load_performer', 'max_coordinate_m', 'observed_bone_lengths', 'openni2_library_path', 'profile', 'profile_names', 'read_keraal_kinect_table', 'record', 'recording_info', 'segment_names']
 class LimbJoints:
     """
     Joint indices of one chain: root, middle, end.
@@ -1561,6 +1561,14 @@ def load_openni2(library_path: str = '') -> None:
 def load_performer(path: str) -> Performer:
     """
     Reads a performer file; ValueError naming the file and the key (and its line).
+    """
+def observed_bone_lengths(profile: SkeletonProfile, positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], confidence: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], confidence_threshold: typing.SupportsFloat | typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    (T, 8) what each modelled bone (bone_names()) measures in each frame of positions (T, J, 3)
+    m with confidence (T, J): the distance between its end joints, NaN where either is missing
+    (non-finite, or beyond max_coordinate_m) or less confident than confidence_threshold, or
+    where the distance is outside [BodyModel.min_bone_length_m, max_bone_length_m]. The
+    samples of Eq. (3) that the limb learner averages.
     """
 def openni2_library_path() -> str:
     """

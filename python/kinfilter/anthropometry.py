@@ -77,22 +77,18 @@ class RoleJoints:
     head: int
     neck: int
     pelvis: int
-    bone_roots: np.ndarray  # (8,): each bone's proximal joint
-    bone_tips: np.ndarray  # (8,): and its distal one
     legs: tuple  # (hip, knee, ankle) of each leg
     floor_points: np.ndarray  # joints that rest nearest the floor: ankles and their feet
 
     @classmethod
     def of(cls, profile) -> "RoleJoints":
         limbs = profile.limbs
-        ends = profile.modelled_bones
         legs = tuple((limb.root, limb.middle, limb.end)
                      for name, limb in zip(_core.limb_names(), limbs) if name.startswith("leg"))
         ankles = [leg[2] for leg in legs]
         feet = [f.joint for f in profile.followers if f.anchor in ankles]
-        ends = np.array(ends, np.intp)
-        return cls(profile.joint_count, profile.head, profile.neck, profile.pelvis, ends[:, 0].copy(),
-                   ends[:, 1].copy(), legs, np.array(ankles + feet, np.intp))
+        return cls(profile.joint_count, profile.head, profile.neck, profile.pelvis, legs,
+                   np.array(ankles + feet, np.intp))
 
 
 def confident_joints(positions: np.ndarray, confidence: np.ndarray, threshold: float) -> tuple:
@@ -104,22 +100,6 @@ def confident_joints(positions: np.ndarray, confidence: np.ndarray, threshold: f
     return np.where(present[..., None], positions, 0.0), present & (confidence >= threshold)
 
 
-def observed_bone_lengths(positions: np.ndarray, confidence: np.ndarray, threshold: float,
-                          joints: RoleJoints) -> np.ndarray:
-    """(..., 8) distance between each bone's end joints; NaN where either is missing or less
-    confident than ``threshold`` (as in ``confident_joints``), or where the distance is outside
-    the range a model bone may take. ``positions`` (..., J, 3), ``confidence`` (..., J). This
-    runs on every frame of a stream, where each numpy call costs more than its array's size:
-    a joint that may not count is made NaN once, and NaN carries through to the length."""
-    usable = np.abs(positions) <= _core.max_coordinate_m
-    usable &= (confidence >= threshold)[..., None]
-    p = np.where(usable, positions, np.nan)  # NaN, not a far coordinate, so nothing overflows
-    d = np.take(p, joints.bone_tips, axis=-2) - np.take(p, joints.bone_roots, axis=-2)
-    length = np.sqrt(np.add.reduce(d * d, axis=-1))
-    in_range = (length >= _core.BodyModel.min_bone_length_m) & (length <= _core.BodyModel.max_bone_length_m)
-    return np.where(in_range, length, np.nan)
-
-
 def frame_heights(
     positions: np.ndarray,
     confident: np.ndarray,
@@ -129,7 +109,7 @@ def frame_heights(
 ) -> tuple:
     """Per-frame height estimates, NaN where a frame gives none: ``(from_floor (T,), from_segments
     (T,))``. ``from_floor`` uses ``floor_plane`` if given, else the estimated floor;
-    ``from_segments`` the frame's ``observed_bone_lengths``. (``np.add.reduce`` is ``np.sum``
+    ``from_segments`` the frame's ``_core.observed_bone_lengths``. (``np.add.reduce`` is ``np.sum``
     without its Python wrapper, which costs more than these small arrays' arithmetic.)"""
     head = positions[..., joints.head, :]
     head_seen = confident[..., joints.head]

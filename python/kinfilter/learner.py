@@ -9,9 +9,10 @@ has been observed its length is Contini's for the height H estimated so far
 (``kinfilter.anthropometry``), or the initial length given.
 
 The learner reads only the input. One implementation serves a frame (``update``) and a whole
-recording (``learn``, ``sequence``): the observed lengths and height estimates are measured
-vectorised over a block of frames, and the running averages advance frame by frame, so any
-split of a stream into blocks gives the same numbers bit for bit.
+recording (``learn``, ``sequence``): the observed lengths (``_core.observed_bone_lengths``, in
+C++: a stream's learner measures them every frame) and height estimates are measured over a
+block of frames at once, and the running averages advance frame by frame, so any split of a
+stream into blocks gives the same numbers bit for bit.
 """
 
 from __future__ import annotations
@@ -32,18 +33,14 @@ from kinfilter.anthropometry import (
     combine_heights,
     confident_joints,
     frame_heights,
-    observed_bone_lengths,
     running_mean,
 )
 from kinfilter.config import Config
 
 BONE_NAMES: tuple = tuple(_core.bone_names())
 # Each bone's partner on the other side (upper_arm_left <-> upper_arm_right, ...).
-_PARTNER = np.array(
-    [BONE_NAMES.index(n[: -len("_left")] + "_right" if n.endswith("_left") else n[: -len("_right")] + "_left")
-     for n in BONE_NAMES],
-    np.intp,
-)
+_PARTNER = np.array([BONE_NAMES.index(n.rsplit("_", 1)[0] + ("_right" if n.endswith("_left") else "_left"))
+                     for n in BONE_NAMES], np.intp)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -89,9 +86,7 @@ class LimbLearner:
         self._joints = RoleJoints.of(profile)
         self.config = config
         self.floor_plane = as_floor_plane(floor_plane)
-        self.initial_lengths_m = (
-            None if initial_lengths_m is None else np.array(initial_lengths_m, np.float64)
-        )
+        self.initial_lengths_m = None if initial_lengths_m is None else np.array(initial_lengths_m, np.float64)
         self._ratios = bone_ratios()
         self._floor_source = "floor_plane" if self.floor_plane is not None else "estimated_floor"
         self.reset()
@@ -162,7 +157,7 @@ class LimbLearner:
         averages with the prior. Returns the lengths after the last frame, or with ``record``
         the block's LearnedSequence."""
         cfg = self.config
-        observed = observed_bone_lengths(positions, confidence, cfg.learn_confidence_threshold, self._joints)
+        observed = _core.observed_bone_lengths(self.profile, positions, confidence, cfg.learn_confidence_threshold)
         frames, first = len(observed), self._frame
         if record:
             self._absorb_heights()  # the earlier frames' estimates before this block's
@@ -260,9 +255,10 @@ class LimbLearner:
         """True while some bone takes the prior: neither it nor, with symmetric lengths, its
         partner observed yet."""
         count = self._count
-        if self.config.symmetric_lengths:
-            return any(count[b] == 0 and count[partner] == 0 for b, partner in enumerate(_PARTNER.tolist()))
-        return 0 in count
+        if 0 not in count:  # every bone observed (most frames of a stream): no pairs to look at
+            return False
+        return not self.config.symmetric_lengths or any(
+            count[b] == 0 and count[partner] == 0 for b, partner in enumerate(_PARTNER.tolist()))
 
     def _absorb_heights(self) -> None:
         """Adds the pending initialisation frames' height estimates to the running sums."""

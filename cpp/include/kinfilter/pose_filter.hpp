@@ -57,6 +57,18 @@ constexpr double kImplausibleBone_m = 5.0;
 /// `profile`, is beyond kImplausibleBone_m; PoseFilter::update judges a first frame by it.
 void check_units(const SkeletonProfile& profile, const Eigen::Ref<const PositionsMatrix>& positions);
 
+/// (frames, kBoneCount): what each modelled bone (bone_names()) measures in each of `frames`
+/// tracker frames, the samples that Eq. (3) averages (the Python learner, Algorithm 2): the
+/// distance in metres between the bone's end joints (SkeletonProfile::modelled_bones), NaN where
+/// either joint is missing (a coordinate non-finite or beyond kMaxCoordinate_m), less confident
+/// than `confidence_threshold` (or NaN), or where the distance lies outside
+/// [BodyModel::min_bone_length_m, BodyModel::max_bone_length_m]. `positions` (frames * J, 3)
+/// metres and `confidence` (frames * J) are frame after frame, J the profile's joint count.
+/// Throws std::invalid_argument naming the argument if the sizes do not match.
+Eigen::Matrix<double, Eigen::Dynamic, kBoneCount, Eigen::RowMajor> observed_bone_lengths(
+    const SkeletonProfile& profile, const Eigen::Ref<const PositionsMatrix>& positions,
+    const Eigen::Ref<const Eigen::VectorXd>& confidence, double confidence_threshold);
+
 /// Per-joint flags of an output pose (bit mask).
 enum JointFlag : std::uint16_t {
   /// The input joint was confident and used.
