@@ -186,12 +186,18 @@ def as_floor_plane(floor_plane) -> Optional[np.ndarray]:
         return None
     try:
         plane = np.asarray(floor_plane, dtype=np.float64)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):  # OverflowError: an int beyond any float
         plane = np.full(0, np.nan)
+    if plane.shape == (4,) and np.isfinite(plane).all() and np.any(plane[:3]):
+        # The same plane with the normal's largest component 1, so that the normal's length
+        # neither overflows (1e154) nor underflows (5e-324) when the heights divide by it; a d
+        # that overflows then (1 with a normal of 5e-324) is a plane beyond reach, refused below.
+        with np.errstate(over="ignore"):
+            plane = plane / np.abs(plane[:3]).max()
     if plane.shape != (4,) or not np.isfinite(plane).all() or not np.any(plane[:3]):
         raise ValueError(
             f"floor_plane: expected 4 finite numbers (a, b, c, d) of a x + b y + c z + d = 0 with "
-            f"(a, b, c) not zero, got {floor_plane!r}"
+            f"(a, b, c) not zero and d / max(|a|, |b|, |c|) finite, got {floor_plane!r}"
         )
     return plane
 

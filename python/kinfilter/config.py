@@ -229,12 +229,13 @@ def _check_type(name: str, value: Any, kind: str) -> None:
             raise ValueError(f"config.{name} = {value!r}, expected a number within a double's range") from None
     if number and kind == "int" and isinstance(value, numbers.Integral) and not -2**31 <= value < 2**31:
         raise ValueError(f"config.{name} = {value!r}, expected an integer within 32 bits")
+    # Only the field's own kind is judged: isnan of 10**400 given to a bool field overflows.
     ok = {
-        "bool": isinstance(value, (bool, np.bool_)),
-        "int": number and isinstance(value, numbers.Integral),
-        "float": number and not math.isnan(value),
-        "str": isinstance(value, str),
-    }[kind]
+        "bool": lambda: isinstance(value, (bool, np.bool_)),
+        "int": lambda: number and isinstance(value, numbers.Integral),
+        "float": lambda: number and not math.isnan(value),
+        "str": lambda: isinstance(value, str),
+    }[kind]()
     if not ok:
         wanted = {"bool": "true or false", "int": "an integer", "float": "a number", "str": "a string"}[kind]
         raise ValueError(f"config.{name} = {value!r}, expected {wanted}, got {type(value).__name__}")

@@ -48,7 +48,8 @@ class MultiFilter:
         self.profile = first.profile
         self._profile_name = profile
         self._roster = _core.BodyRoster(
-            self.profile, _core.MultiFilterConfig(retire_after_s=retire_after_s, restart_distance_m=restart_distance_m),
+            self.profile, _core.MultiFilterConfig(retire_after_s=_number(retire_after_s, "retire_after_s"),
+                                                  restart_distance_m=_number(restart_distance_m, "restart_distance_m")),
             self.config.confidence_threshold)
         self._filters: Dict[int, Filter] = {}
 
@@ -161,6 +162,17 @@ def _bodies(bodies, where: str) -> List[tuple]:
         frame.append((body_id, _real_array(positions, f"{name}.positions"),
                       None if confidence is None else _real_array(confidence, f"{name}.confidence")))
     return frame
+
+
+def _number(value, name: str) -> float:
+    """A setting as the core's config takes it, which judges its range (NaN and inf included);
+    ValueError naming it for what pybind11 would refuse with a TypeError."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name}: expected a number, got {value!r}")
+    try:
+        return float(value)
+    except OverflowError:  # an int beyond any float, 10**400
+        raise ValueError(f"{name} = {value!r}, expected a number within a double's range") from None
 
 
 def _add(out: Dict[int, List[Pose]], body_id: int, poses: List[Pose]) -> None:

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 import zipfile
+import zlib
 from pathlib import Path
 from typing import List
 
@@ -74,7 +75,7 @@ def read_npz(path: Path) -> Recording:
     try:  # np.load given an open file: given a path, it leaks the file on a broken archive
         with open(path, "rb") as stream, np.load(stream, allow_pickle=False) as data:
             timestamps, positions, names = data["timestamps"], data["positions"], data["joint_names"].tolist()
-    except (zipfile.BadZipFile, KeyError, ValueError, EOFError, OSError) as error:
+    except (zipfile.BadZipFile, zlib.error, NotImplementedError, KeyError, ValueError, EOFError, OSError) as error:
         raise file_error(path, f"expected kinfilter's NPZ (timestamps, positions, joint_names), got: {error}") from None
     if positions.ndim != 3 or positions.shape[1:] != (len(names), 3) or timestamps.shape != positions.shape[:1]:
         raise file_error(path, f"expected positions (T, {len(names)}, 3) and timestamps (T,), got "
