@@ -368,7 +368,7 @@ def _written(name: str) -> bytes:
 DAMAGEABLE_FORMATS = tuple(name for name in kinfilter.OUTPUT_FORMATS if name != "c3d")
 
 
-@budget(400)
+@budget(1000)
 @given(st.sampled_from(DAMAGEABLE_FORMATS), st.data())
 def test_a_damaged_file_reads_or_is_refused_naming_it(name, data):
     """Any cut or overwritten stretch of a written file: the reader of its format returns a
