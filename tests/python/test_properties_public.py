@@ -1,16 +1,13 @@
 """The properties through every public entry, over generated input (the issue "Trustworthy under
-bad input"): ``Filter.update`` and ``filter_sequence``, ``MultiFilter.update`` and
-``filter_sequence``, the limb learner, ``Config``, the readers and writers and ``kinfilter
-filter``. Good input gives valid poses (finite, the model's bone lengths, inside the limits, no
-penetration) and streaming gives what batch gives; bad input is a ValueError or KeyError naming
-the argument, and the filter goes on as if it had never seen it.
+bad input"), here the streams: ``Filter.update`` and ``filter_sequence``, ``MultiFilter.update``
+and ``filter_sequence`` and the limb learner (test_properties_inputs has ``Config``, the other
+arguments, the readers and writers and ``kinfilter filter``). Good input gives valid poses
+(finite, the model's bone lengths, inside the limits, no penetration) and streaming gives what
+batch gives; bad input is a ValueError or KeyError naming the argument, and the filter goes on
+as if it had never seen it.
 
 Hypothesis runs derandomized (a fixed seed: the same examples every run) within a bounded
 budget of examples per test; the pose checks are test_properties' and test_collision's."""
-
-import functools
-import tempfile
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -20,14 +17,12 @@ from hypothesis.extra.numpy import arrays
 
 import kinfilter
 from kinfilter import _core
-from kinfilter.cli import main
 from kinfilter.config import Config
 from kinfilter.learner import LimbLearner
 
 from test_collision import KINECT, STANDING, TOLERANCE_M, TRUNK, worst_learned_penetration_m
 from test_multi import collect
 from test_properties import check_pose_properties, noisy_sequences
-from test_writers import READ_BACK_M
 
 PERIOD_S = 1 / 30
 
@@ -41,8 +36,9 @@ def budget(examples: int):
 @st.composite
 def limb_sequences(draw, frames=(1, 6)):
     """Frames around the standing pose with the trunk tracked and within 5 cm of it and the
-    limbs thrown up to 35 cm about, with random tracking states (test_collision's setting,
-    where the model can keep every segment apart); positions (T, 25, 3), confidence (T, 25)."""
+    limbs thrown up to 35 cm about, with random tracking states (test_collision's setting, where
+    the model keeps every segment apart with fixed lengths); positions (T, 25, 3), confidence
+    (T, 25)."""
     count = draw(st.integers(*frames))
     offsets = draw(arrays(np.float64, (count, 25, 3), elements=st.floats(-0.35, 0.35)))
     offsets[:, TRUNK] *= 0.05 / 0.35
@@ -295,115 +291,3 @@ def test_the_learner_streams_as_it_learns_a_block_and_keeps_lengths_a_model_take
     assert learner.relearned == batch.relearned
     low, high = _core.BodyModel.min_bone_length_m, _core.BodyModel.max_bone_length_m
     assert ((batch.bone_lengths_m >= low) & (batch.bone_lengths_m <= high)).all()
-
-
-# Configuration -------------------------------------------------------------------------------
-
-_FIELDS = {f.name: f for f in Config.__dataclass_fields__.values()}
-_ANY_VALUE = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-10**20, 10**20),
-                       st.just(10**400), st.booleans(), st.text(max_size=8), st.none(),
-                       st.lists(st.integers(), max_size=2), st.sampled_from(["paper", "fit", "cubic", "none"]))
-
-
-@budget(600)
-@given(st.sampled_from(sorted(_FIELDS)), _ANY_VALUE)
-def test_a_config_value_is_taken_or_refused_naming_its_field(field, value):
-    core_path = _FIELDS[field].metadata["core"]
-    name = "config." + (".".join(core_path) if core_path else field)
-    try:
-        config = Config(**{field: value})
-    except ValueError as error:
-        assert str(error).startswith(f"{name} = ") or str(error).startswith(f"config.{field} = "), str(error)
-        with pytest.raises(ValueError, match=r"^config\."):
-            kinfilter.MultiFilter("kinect_v2", {field: value})
-        return
-    assert Config.from_toml(config.to_toml()) == config
-    kinfilter.Filter("kinect_v2", config).filter_sequence(STANDING[None].repeat(3, 0))
-
-
-@budget(300)
-@given(st.sampled_from(["retire_after_s", "restart_distance_m", "bone_lengths", "floor_plane"]),
-       st.one_of(_ANY_VALUE, st.lists(st.floats(allow_nan=True, allow_infinity=True), min_size=0, max_size=9),
-                 st.dictionaries(st.sampled_from(kinfilter.Filter.bone_names + ("tail",)), st.floats(0.0, 2.0))))
-def test_a_filters_other_arguments_are_taken_or_refused_by_name(argument, value):
-    try:
-        if argument in ("retire_after_s", "restart_distance_m"):
-            kinfilter.MultiFilter("kinect_v2", **{argument: value})
-        else:
-            kinfilter.Filter("kinect_v2", **{argument: value}).filter_sequence(STANDING[None].repeat(3, 0))
-    except (ValueError, KeyError) as error:
-        message = str(error.args[0]) if error.args else ""
-        assert message.startswith((argument, f"multi_config.{argument}")), message
-
-
-# Files ---------------------------------------------------------------------------------------
-
-@budget(100)
-@given(noisy_sequences(), st.sampled_from(kinfilter.OUTPUT_FORMATS))
-def test_every_output_format_reads_back_to_the_filtered_poses(sequence, name):
-    positions, confidence = sequence
-    traj = kinfilter.Filter("kinect_v2").filter_sequence(positions, confidence)
-    with tempfile.TemporaryDirectory() as folder:
-        if name in kinfilter.formats.FIXED_RATE_FORMATS and len(positions) == 1:
-            with pytest.raises(ValueError, match="a trajectory of 1 frame has none"):
-                kinfilter.write(Path(folder) / f"out.{name}", traj, "kinect_v2")
-            return
-        back = kinfilter.read(kinfilter.write(Path(folder) / f"out.{name}", traj, "kinect_v2"))
-    assert back.profile == "kinect_v2"
-    np.testing.assert_allclose(back.positions, traj.positions, atol=READ_BACK_M, rtol=0)
-    start = traj.timestamps[0] if name in ("bvh", "c3d") else 0.0  # these store a rate, not times
-    np.testing.assert_allclose(back.timestamps, traj.timestamps - start, atol=1e-3)
-
-
-@functools.lru_cache(maxsize=None)
-def _written(name: str) -> bytes:
-    """A file of four filtered standing frames in an output format."""
-    traj = kinfilter.Filter("kinect_v2").filter_sequence(STANDING[None].repeat(4, 0))
-    with tempfile.TemporaryDirectory() as folder:
-        return kinfilter.write(Path(folder) / f"written.{name}", traj, "kinect_v2").read_bytes()
-
-
-# Not C3D: ezc3d, its reader, spends half a minute on some cut files (one cut at byte 982 of
-# _written("c3d") took 28 s) before kinfilter's own check of the frames it read can refuse them.
-DAMAGEABLE_FORMATS = tuple(name for name in kinfilter.OUTPUT_FORMATS if name != "c3d")
-
-
-@budget(1000)
-@given(st.sampled_from(DAMAGEABLE_FORMATS), st.data())
-def test_a_damaged_file_reads_or_is_refused_naming_it(name, data):
-    """Any cut or overwritten stretch of a written file: the reader of its format returns a
-    recording of the profile's layout, or a ValueError naming the file, nothing else."""
-    with tempfile.TemporaryDirectory() as folder:
-        path = Path(folder) / f"damaged.{name}"
-        content = bytearray(_written(name))
-        start = data.draw(st.integers(0, len(content) - 1), label="start")
-        if data.draw(st.booleans(), label="cut"):
-            del content[start:]
-        else:
-            junk = data.draw(st.binary(min_size=1, max_size=16), label="junk")
-            content[start:start + len(junk)] = junk
-        path.write_bytes(bytes(content))
-        reader = {"csv": "kinfilter_csv", "npz": "kinfilter_npz", "json": "kinfilter_json"}.get(name, name)
-        try:
-            back = kinfilter.read(path, format=reader)
-        except ValueError as error:
-            assert "damaged" in str(error), str(error)
-            return
-    assert back.positions.ndim == 3 and back.positions.shape[1:] == (len(back.joint_names), 3)
-    assert back.confidence.shape == back.positions.shape[:2] == (len(back.timestamps), len(back.joint_names))
-
-
-@budget(20)
-@given(noisy_sequences().filter(lambda sequence: len(sequence[0]) > 1), st.sampled_from(kinfilter.OUTPUT_FORMATS))
-def test_kinfilter_filter_writes_what_filter_sequence_gives(sequence, name):
-    positions, confidence = sequence
-    recorded = kinfilter.Trajectory(positions, np.zeros((len(positions), len(kinfilter.Filter.joint_angle_names))), np.zeros((len(positions), 25), np.uint16),
-                                    np.arange(len(positions)) * PERIOD_S)
-    with tempfile.TemporaryDirectory() as folder:
-        source = kinfilter.write(Path(folder) / "in.csv", recorded, "kinect_v2")
-        out = Path(folder) / f"out.{name}"
-        assert main(["filter", str(source), "--out", str(out)]) == 0
-        recording = kinfilter.read(source)
-        want = kinfilter.Filter("kinect_v2").filter_sequence(recording.positions, recording.confidence,
-                                                             recording.timestamps)
-        np.testing.assert_allclose(kinfilter.read(out).positions, want.positions, atol=READ_BACK_M, rtol=0)
