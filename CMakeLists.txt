@@ -68,6 +68,11 @@ add_library(kinfilter_core STATIC
   cpp/src/capture_skeletons.cpp
   cpp/src/keraal.cpp
   cpp/src/collision.cpp
+  cpp/src/collision_sizing.cpp
+  cpp/src/collision_pairs.cpp
+  cpp/src/collision_placement.cpp
+  cpp/src/collision_scene.cpp
+  cpp/src/collision_push_out.cpp
   cpp/src/performer.cpp
 )
 add_library(kinfilter::kinfilter ALIAS kinfilter_core)

@@ -2,7 +2,7 @@
 /// @file collision.hpp
 /// Self-collision of the body model (Sec. 3, "Self-collision avoidance", Fig. 3): segment shapes
 /// sized from the learned model, checked in two levels, bounding boxes first and the detailed
-/// shapes (FCL primitives or meshes) only where the boxes overlap. FCL stays in collision.cpp.
+/// shapes (FCL primitives or meshes) only where the boxes overlap. FCL stays in cpp/src.
 
 #include <Eigen/Core>
 #include <array>

@@ -1,0 +1,38 @@
+// The default shapes' sizes from the body's proportions: the standing height from the bone
+// lengths, and each radius, half width and capsule length from it (SegmentShapeRatios).
+#include "collision_internal.hpp"
+
+namespace kinfilter {
+
+void SelfCollision::Impl::size_shapes(const std::array<double, kBoneCount>& lengths) {
+  using R = SegmentShapeRatios;
+  using C = ContiniRatios;
+  bone_lengths_m = lengths;
+  double sum = 0.0;
+  for (const double l : lengths) sum += l;
+  // Contini's ratios invert: H = (sum of the eight modelled bones) / (sum of their ratios).
+  height_m = sum / (2.0 * (C::upper_arm + C::forearm + C::thigh + C::shank));
+  const double h = height_m;
+  const double s = radius_scale;
+  radius[kHead] = s * R::head_radius * h;
+  radius[kTorso] = radius[kPelvis] = s * R::trunk_half_depth * h;
+  trunk_half_width = s * 0.5 * C::hip_width * h;
+  pelvis_half_height = R::pelvis_half_height * h;
+  for (int l = 0; l < kLimbCount; ++l) {
+    const int* seg = kLimbSegments[l];
+    const bool arm = is_arm(l);
+    radius[seg[0]] = s * (arm ? R::upper_arm_radius : R::thigh_radius) * h;
+    radius[seg[1]] = s * (arm ? R::forearm_radius : R::shank_radius) * h;
+    length[seg[0]] = lengths[2 * l];
+    length[seg[1]] = lengths[2 * l + 1];
+    if (arm) {
+      radius[seg[2]] = s * R::hand_radius * h;
+      length[seg[2]] = R::hand_capsule_fraction * C::hand * h;
+    }
+  }
+}
+
+double SelfCollision::height_m() const { return impl_->height_m; }
+double SelfCollision::radius_m(Segment segment) const { return impl_->radius[static_cast<int>(segment)]; }
+
+}  // namespace kinfilter
