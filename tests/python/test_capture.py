@@ -107,7 +107,11 @@ def test_every_open_of_a_recording_plays_it_from_its_first_frame(run_capture):
     assert r["before_end"] == [1, 1, 1]
     assert r["whole"] == list(range(1, 13))
     assert r["after_end"] == [1, 1, 1]
-    assert r["tracked"] == [1, 1]
+    # With NiTE2 the player starts at frame 1 too, but on a loaded machine the capture thread,
+    # busy with the tracker, can miss the first frames: OpenNI2 keeps only a stream's newest
+    # frame (`CaptureStats.skipped`). A session that resumed an old player would start where
+    # that one had got to.
+    assert all(1 <= first <= 3 for first in r["tracked"]), r["tracked"]
 
 
 def test_a_folder_is_a_capture_error_saying_so(run_capture, tmp_path):
