@@ -123,6 +123,26 @@ void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& f
     const double l1 = model_.bone_lengths_m[2 * l];
     const double l2 = model_.bone_lengths_m[2 * l + 1];
     const auto& x = chains[l];
+    const auto place = [&](const Vec3& middle, const Vec3& end, const LimbAngles& a) {
+      out.row(j.root) = x[0].transpose();
+      out.row(j.middle) = middle.transpose();
+      out.row(j.end) = end.transpose();
+      angles[kAnglesPerLimb * l + 0] = a.elevation_plane_rad;
+      angles[kAnglesPerLimb * l + 1] = a.elevation_rad;
+      angles[kAnglesPerLimb * l + 2] = a.rotation_rad;
+      angles[kAnglesPerLimb * l + 3] = a.flexion_rad;
+    };
+    if (placement == Placement::angles) {
+      // The chain has the model's lengths: inside its limits and clear of the bodies placed so
+      // far, it is the IK's own answer (its swivel angle is the preferred one, and no push-out
+      // moves a hand that touches nothing), and the search and the push-outs are skipped.
+      const LimbAngles a = limb_angles(frames.side[l], is_arm(limb), x[0], x[1], x[2]);
+      if (within_limits(model_.limits(limb), a) && !(scene && scene->limb_collides(limb, x[0], x[1], x[2]))) {
+        if (scene) scene->place_limb(limb, x[0], x[1], x[2]);
+        place(x[1], x[2], a);
+        continue;
+      }
+    }
     LimbProblem problem;
     problem.root = x[0];
     problem.target = x[2];
@@ -183,18 +203,12 @@ void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& f
       flags[j.middle] |= flag_collision;
       flags[j.end] |= flag_collision;
     }
-    out.row(j.root) = x[0].transpose();
-    out.row(j.middle) = s.middle.transpose();
-    out.row(j.end) = s.end.transpose();
+    place(s.middle, s.end, s.angles);
     if (s.out_of_reach || beyond_reach[l]) flags[j.end] |= flag_out_of_reach;
     if (s.limited) {
       flags[j.middle] |= flag_limited;
       flags[j.end] |= flag_limited;
     }
-    angles[kAnglesPerLimb * l + 0] = s.angles.elevation_plane_rad;
-    angles[kAnglesPerLimb * l + 1] = s.angles.elevation_rad;
-    angles[kAnglesPerLimb * l + 2] = s.angles.rotation_rad;
-    angles[kAnglesPerLimb * l + 3] = s.angles.flexion_rad;
   }
 }
 

@@ -48,17 +48,37 @@ PoseFilter::Keyframe PoseFilter::smoothed_keyframe(long index) {
   const std::vector<double> w = local_quadratic_weights(times, centre.t_s);
   PositionsMatrix fitted = PositionsMatrix::Zero(centre.positions.rows(), 3);
   for (std::size_t i = 0; i < used.size(); ++i) fitted += w[i] * used[i]->positions;
-  // The fitted pose goes through the model again (lengths, limits, self-collision), so the
-  // output stays exactly valid.
+  // In the model's coordinates: the trunk's joints as positions, and each limb bone as its
+  // direction, fitted with the same weights and laid from the fitted root with the keyframe's
+  // bone length, so no fit can shorten a bone. The directions are the camera frame's: taken in
+  // the trunk's own frame, the tracker's shake of the shoulders would swing the hands with it.
+  PositionsMatrix chained = fitted;
+  for (const Limb limb : kLimbs) {
+    const LimbJoints& j = profile_.limb(limb);
+    const int upper = 2 * index_of(limb);
+    const auto fitted_bone = [&](int from, int to, int bone) {
+      Vec3 direction = Vec3::Zero();
+      for (std::size_t i = 0; i < used.size(); ++i) {
+        const PositionsMatrix& p = used[i]->positions;
+        direction += (w[i] / used[i]->bone_lengths_m[bone]) * (p.row(to) - p.row(from)).transpose();
+      }
+      const Vec3 as_solved = (centre.positions.row(to) - centre.positions.row(from)).transpose();
+      return Vec3(centre.bone_lengths_m[bone] * unit_or(direction, as_solved.normalized()));
+    };
+    chained.row(j.middle) = chained.row(j.root) + fitted_bone(j.root, j.middle, upper).transpose();
+    chained.row(j.end) = chained.row(j.middle) + fitted_bone(j.middle, j.end, upper + 1).transpose();
+  }
+  // The chains go through the model again (their limits and self-collision), so the output
+  // stays exactly valid.
   Keyframe out = centre;
   for (auto& f : out.flags) f &= static_cast<std::uint16_t>(~flag_corrected);
-  out.positions = fitted;
+  out.positions = chained;
   // With the bones the keyframe was solved with: while the learner still learns, the model's
   // lengths have moved on by the look-ahead.
   const std::array<double, kBoneCount> current = model_.bone_lengths_m;
   if (current != centre.bone_lengths_m) set_bone_lengths(centre.bone_lengths_m);
-  place_limbs(out.positions, out.flags, out.angles, fitted, Eigen::VectorXd::Ones(fitted.rows()),
-              config_.placement, smoothed_.empty() ? nullptr : &smoothed_.back());
+  place_limbs(out.positions, out.flags, out.angles, chained, Eigen::VectorXd::Ones(chained.rows()),
+              Placement::angles, smoothed_.empty() ? nullptr : &smoothed_.back());
   if (current != centre.bone_lengths_m) set_bone_lengths(current);
   place_followers(out.positions, fitted);
   mark_corrected(out);

@@ -112,6 +112,45 @@ TEST(Smoother, NoisySineKeepsItsPhaseAndLosesItsNoise) {
   EXPECT_LT(std::abs(smoothed_phase - raw_phase), 0.1 * frame_phase_rad);
 }
 
+// The smoother fits each bone's direction, not the joints' positions: an average of positions
+// on a swinging arm falls inside the arc, which the IK would have to absorb by bending the
+// elbow; the averaged directions of a straight arm are one direction, so it stays straight.
+TEST(Smoother, AStraightArmSwungFastStaysStraight) {
+  const SkeletonProfile& k = profile("kinect_v2");
+  const LimbJoints& arm = k.limb(Limb::arm_right);
+  const PositionsMatrix rest = standing(k);
+  const Vec3 shoulder = rest.row(arm.root).transpose();
+  const Vec3 up = (rest.row(k.neck) - rest.row(k.pelvis)).transpose().normalized();
+  const Vec3 out = (rest.row(arm.root) - rest.row(k.limb(Limb::arm_left).root)).transpose().normalized();
+  const BodyModel model = standing_model(k);
+  const double l1 = model.bone_lengths_m[2 * index_of(Limb::arm_right)];
+  const double l2 = model.bone_lengths_m[2 * index_of(Limb::arm_right) + 1];
+  std::vector<PositionsMatrix> frames;
+  std::vector<Eigen::VectorXd> confidence;
+  for (int i = 0; i < 90; ++i) {
+    // Raised sideways from 20 to 110 degrees and back, once a second.
+    const double elevation = (65.0 + 45.0 * std::sin(2 * M_PI * i / kRate_hz)) * M_PI / 180.0;
+    const Vec3 along = std::cos(elevation) * -up + std::sin(elevation) * out;
+    PositionsMatrix p = rest;
+    p.row(arm.middle) = (shoulder + l1 * along).transpose();
+    p.row(arm.end) = (shoulder + (l1 + l2) * along).transpose();
+    frames.push_back(p);
+    confidence.push_back(Eigen::VectorXd::Ones(k.joint_count()));
+  }
+  PoseFilter f(k, model, stages(false, StandInMode::hold, 0.3));
+  const auto poses = run(f, frames, confidence);
+  ASSERT_EQ(poses.size(), frames.size());
+  double moved_m = 0.0;
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    const PositionsMatrix& p = poses[i].positions;
+    const Vec3 upper = (p.row(arm.middle) - p.row(arm.root)).transpose();
+    const Vec3 lower = (p.row(arm.end) - p.row(arm.middle)).transpose();
+    EXPECT_LT(std::atan2(upper.cross(lower).norm(), upper.dot(lower)), 1e-6) << "pose " << i;
+    moved_m = std::max(moved_m, (p.row(arm.end) - frames[i].row(arm.end)).norm());
+  }
+  EXPECT_GT(moved_m, 1e-3);  // the smoother did smooth the swing
+}
+
 TEST(Trust, StretchedForearmIsDistrustedAndHeld) {
   const SkeletonProfile& k = profile("kinect_v2");
   const int wrist = k.joint_index("WristRight");

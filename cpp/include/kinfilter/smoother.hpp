@@ -6,7 +6,9 @@
 /// Those two frames of look-ahead, with the frames before, give a local quadratic fit through
 /// the keyframes (a Savitzky-Golay filter for uneven timestamps), evaluated at the keyframe's own
 /// time: zero lag for motion up to constant acceleration, and no delay beyond the spline's. The
-/// fitted pose then goes through the model again, so the output stays exactly valid.
+/// fit is of the model's coordinates (the trunk's joints, and each limb bone's direction laid at
+/// its length), and the fitted pose goes through the limits and self-collision again, so the
+/// output stays exactly valid.
 
 #include <vector>
 
