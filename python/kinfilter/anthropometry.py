@@ -44,10 +44,9 @@ class HeightEstimate:
 
 @functools.lru_cache(maxsize=None)
 def bone_ratios() -> np.ndarray:
-    """(8,) Contini's ratio of each bone to H, in ``_core.bone_names()`` order (read-only)."""
-    r = _core.contini_ratios()
-    by_kind = {"upper_arm": r["upper_arm"], "forearm": r["forearm"], "thigh": r["thigh"], "shank": r["shank"]}
-    ratios = np.array([by_kind[name.rsplit("_", 1)[0]] for name in _core.bone_names()], np.float64)
+    """(8,) Contini's ratio of each bone to H, in ``_core.bone_names()`` order (read-only): the
+    core's bone lengths for a height of one metre."""
+    ratios = contini_lengths(1.0)
     ratios.flags.writeable = False
     return ratios
 
