@@ -8,10 +8,13 @@ void SelfCollision::Impl::size_shapes(const std::array<double, kBoneCount>& leng
   using R = SegmentShapeRatios;
   using C = ContiniRatios;
   bone_lengths_m = lengths;
-  double sum = 0.0;
-  for (const double l : lengths) sum += l;
   // Contini's ratios invert: H = (sum of the eight modelled bones) / (sum of their ratios).
-  height_m = sum / (2.0 * (C::upper_arm + C::forearm + C::thigh + C::shank));
+  double sum = 0.0, ratios = 0.0;
+  for (int b = 0; b < kBoneCount; ++b) {
+    sum += lengths[b];
+    ratios += C::of_bone(b);
+  }
+  height_m = sum / ratios;
   const double h = height_m;
   const double s = radius_scale;
   radius[kHead] = s * R::head_radius * h;
