@@ -2,7 +2,9 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <utility>
 
 namespace kinfilter {
 namespace {
@@ -187,6 +189,39 @@ class ChainSearch {
   const EndPredicate& blocked_;
 };
 
+// The shell of end effectors solve_limb's last search tries: kShellDirections directions on a
+// Fibonacci sphere (an even spread, whatever the limb's frame), each at kShellReaches reaches
+// evenly spaced in [reach_min, reach_max]. Where a first leg placed hemmed the second in (the
+// fuzz run's two such frames), about one end in ten of this shell had a valid swivel angle, and
+// a shell of a sixth as many ends still found several.
+constexpr int kShellDirections = 100;
+constexpr int kShellReaches = 3;
+constexpr int kShellEnds = kShellDirections * kShellReaches;
+
+// `toward(goal_end, no middle)` to the ends of the shell around `root`, nearest `end` first: its
+// answer for the first end where it has one.
+template <typename Toward>
+auto nearest_valid_on_shell(const Vec3& root, const Vec3& end, double reach_min, double reach_max,
+                            const Toward& toward) -> decltype(toward(end, std::nullopt)) {
+  std::array<std::pair<double, Vec3>, kShellEnds> ends;
+  const double golden_angle = kPi * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < kShellDirections; ++i) {
+    const double z = 1.0 - (2.0 * i + 1.0) / kShellDirections;
+    const double r = std::sqrt(1.0 - z * z);
+    const Vec3 direction(r * std::cos(i * golden_angle), r * std::sin(i * golden_angle), z);
+    for (int k = 0; k < kShellReaches; ++k) {
+      const double reach = reach_min + (reach_max - reach_min) * (k + 0.5) / kShellReaches;
+      const Vec3 e = root + reach * direction;
+      ends[kShellReaches * i + k] = {(e - end).squaredNorm(), e};
+    }
+  }
+  std::sort(ends.begin(), ends.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (const auto& [distance_sq, e] : ends) {
+    if (auto found = toward(e, std::nullopt)) return found;
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 TrunkAxes trunk_axes(const SkeletonProfile& k,
@@ -341,6 +376,17 @@ LimbSolution solve_limb(const LimbProblem& p, const LimbLimits& limits,
     }
   }
   if (nearest) return *nearest;
+  // None of those is valid either (a knee crossed behind the other leg, or a torn trunk whose
+  // first leg placed fills the second's way down), yet valid poses may remain elsewhere: the
+  // end effectors spread over the limb's whole reach, nearest the target first, each with its
+  // swivel scan, until one is valid; then the way toward it as above, to the nearest point of
+  // that way where a valid configuration exists. Up to kShellEnds scans, and reached only here.
+  if (const auto found = nearest_valid_on_shell(p.root, end, reach_min, reach_max, toward)) {
+    out.middle = found->first.middle;
+    out.end = found->second;
+    out.angles = found->first.angles;
+    return out;
+  }
   stretched(0.0, p.frame.out);
   return out;
 }

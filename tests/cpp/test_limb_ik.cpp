@@ -140,6 +140,27 @@ TEST(SolveLimb, WithoutHistoryAnInvalidTargetMovesTheHandNotTheWholeArm) {
   EXPECT_NEAR((s.end - s.middle).norm(), 0.25, kLengthTolerance_m);
 }
 
+TEST(SolveLimb, WhereEveryFallbackPoseIsRejectedAValidPoseElsewhereIsFound) {
+  // The extra check (a stand-in for the self-collision) allows only a hand within 10 cm of a
+  // point in front of the hip, 41.5 cm from the shoulder: it rejects the target out to the side,
+  // the hanging arm and every stretched pose (their hands lie 55 cm from the shoulder), as a
+  // first leg placed can hem in the second. The arm must take a valid pose there, nearer the
+  // target than that point, and not hang through what the check rejects.
+  const Vec3 root(0.2, 1.4, 0.0);
+  const Vec3 allowed = root + Vec3(0.1, -0.35, 0.2);
+  const Vec3 target = root + Vec3(0.35, -0.3, 0.0);
+  const ChainPredicate check = [&](const Vec3&, const Vec3&, const Vec3& end) {
+    return (end - allowed).norm() < 0.1;
+  };
+  const LimbSolution s = solve_limb(right_arm(target), default_arm_limits(), check);
+  EXPECT_TRUE(s.limited);
+  EXPECT_TRUE(check(root, s.middle, s.end));
+  EXPECT_TRUE(within_limits(default_arm_limits(), s.angles));
+  EXPECT_LT((s.end - target).norm(), (allowed - target).norm());
+  EXPECT_NEAR((s.middle - root).norm(), 0.30, kLengthTolerance_m);
+  EXPECT_NEAR((s.end - s.middle).norm(), 0.25, kLengthTolerance_m);
+}
+
 TEST(SolveLimb, AWristBehindTheShoulderCannotSlipPastTheRotationLimit) {
   // A reviewer's case: the swivel search found an arm raised up and back at 120.0006 degrees of
   // elevation with 96.6 degrees of internal rotation, just past the old hard edge.

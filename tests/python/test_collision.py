@@ -1,6 +1,8 @@
 """Self-collision through the bindings: the knobs, and the property that no two checked
 (non-adjacent) segments of an output pose interpenetrate, on random and on real frames."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -224,3 +226,35 @@ def test_a_hand_hidden_behind_a_turned_trunk_stays_behind(degrees):
     assert np.linalg.norm(first[wrist]) > trunk_distance + 0.1  # behind to begin with
     assert np.linalg.norm(traj.positions[1, wrist]) > trunk_distance
     assert traj.flags[1, wrist] & int(_core.JointFlag.collision)
+
+
+LEGS_HEMMED_IN = np.load(Path(__file__).parents[1] / "data" / "azure_kinect" / "legs_hemmed_in.npz")
+AZURE = _core.profile("azure_kinect")
+
+
+def test_a_torn_pelvis_leaves_the_second_leg_a_valid_pose_nearest_its_target():
+    """Spoiled Azure Kinect frames (a teleported right hip, smoothed into a pelvis torn 40 cm wide
+    and turned over): the left leg, placed first, fills the right leg's target, its previous pose,
+    its hanging pose and every raised stretched one; the right leg must still find a valid pose,
+    not hang through the left shank (41 mm deep)."""
+    config = Config(interpolation="cubic", placement="fit", stand_in_mode="predict")
+    f = kinfilter.Filter("azure_kinect", config, learn=False)
+    out = [f.update(p, c, t) for p, c, t in zip(LEGS_HEMMED_IN["torn_positions"], LEGS_HEMMED_IN["torn_confidence"],
+                                                 LEGS_HEMMED_IN["torn_t_s"])]
+    positions = np.array([pose.positions for pose in out if pose is not None] + list(f.flush().positions))
+    model = _core.SelfCollision(AZURE, f._core.model, config.core().collision)
+    assert len(positions) == len(LEGS_HEMMED_IN["torn_t_s"])
+    assert worst_penetration_m(model, positions) <= TOLERANCE_M
+
+
+def test_crossed_knees_leave_the_second_leg_a_valid_pose():
+    """Spoiled Azure Kinect frames whose knees the stand-ins cross: the right thigh must not stay
+    10 mm inside the left one."""
+    config = Config(interpolation="cubic", placement="paper", stand_in_mode="predict")
+    lengths = list(LEGS_HEMMED_IN["crossed_bone_lengths"])
+    traj = kinfilter.Filter("azure_kinect", config, lengths, learn=False).filter_sequence(
+        LEGS_HEMMED_IN["crossed_positions"], LEGS_HEMMED_IN["crossed_confidence"], LEGS_HEMMED_IN["crossed_t_s"])
+    model = _core.SelfCollision(AZURE, _core.BodyModel.from_lengths(lengths), config.core().collision)
+    assert worst_penetration_m(model, traj.positions) <= TOLERANCE_M
+    leg = AZURE.limbs[int(_core.Limb.leg_right)]
+    assert (traj.flags[:, leg.end] & int(_core.JointFlag.collision)).any()

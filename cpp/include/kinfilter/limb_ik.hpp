@@ -111,7 +111,9 @@ struct LimbProblem {
 /// end effector is moved toward the previous valid pose until one is, and as a last resort the
 /// limb hangs stretched along -up (a pose inside every limit table), or, if `extra_check` rejects
 /// that, of the stretched poses raised sideways, forward, backward or across in 30 degree steps,
-/// the one nearest the target that passes both.
+/// the one nearest the target that passes both; failing those, the end effector moves toward the
+/// nearest of 300 ends spread over the limb's reach where a valid configuration exists. Only
+/// where none of these is valid does the hanging pose come back, though `extra_check` rejects it.
 LimbSolution solve_limb(const LimbProblem& problem, const LimbLimits& limits,
                         const ChainPredicate& extra_check = {}, const EndPredicate& blocked_end = {});
 
