@@ -388,6 +388,7 @@ LimbSolution solve_limb(const LimbProblem& p, const LimbLimits& limits,
     return out;
   }
   stretched(0.0, p.frame.out);
+  out.rejected = true;
   return out;
 }
 

@@ -111,13 +111,16 @@ void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& f
   // Self-collision (Sec. 3): the trunk and the limb roots are final from here on, so the scene
   // the IK checks against is the one of the output pose.
   std::optional<CollisionScene> scene;
+  PositionsMatrix rooted;
   if (config_.collision.enabled) {
-    PositionsMatrix rooted = gated;
+    rooted = gated;
     for (const Limb limb : kLimbs) rooted.row(profile_.limb(limb).root) = chains[index_of(limb)][0].transpose();
     scene.emplace(collision_.scene(rooted));
   }
 
-  for (const Limb limb : kPlacementOrder) {
+  // One limb through the IK against the scene, then into it; false when it found no pose clear
+  // of the limbs placed before it.
+  const auto place = [&](Limb limb) {
     const int l = index_of(limb);
     const LimbJoints& j = profile_.limb(limb);
     const double l1 = model_.bone_lengths_m[2 * l];
@@ -195,6 +198,22 @@ void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& f
     angles[kAnglesPerLimb * l + 1] = s.angles.elevation_rad;
     angles[kAnglesPerLimb * l + 2] = s.angles.rotation_rad;
     angles[kAnglesPerLimb * l + 3] = s.angles.flexion_rad;
+    return !s.rejected;
+  };
+  std::optional<Limb> hemmed_in;
+  for (const Limb limb : kPlacementOrder) {
+    if (!place(limb) && !hemmed_in) hemmed_in = limb;
+  }
+  // A limb that found no pose clear of those before it (a torn trunk: a hip the tracker threw
+  // against the other thigh, whose leg, placed first, left this one no room) goes first in a
+  // second pass, and the others yield to it instead. The flags are both passes': the frame
+  // stays flagged `collision`.
+  if (hemmed_in) {
+    scene.emplace(collision_.scene(rooted));
+    place(*hemmed_in);
+    for (const Limb limb : kPlacementOrder) {
+      if (limb != *hemmed_in) place(limb);
+    }
   }
 }
 

@@ -258,3 +258,20 @@ def test_crossed_knees_leave_the_second_leg_a_valid_pose():
     assert worst_penetration_m(model, traj.positions) <= TOLERANCE_M
     leg = AZURE.limbs[int(_core.Limb.leg_right)]
     assert (traj.flags[:, leg.end] & int(_core.JointFlag.collision)).any()
+
+
+def test_a_hip_thrown_against_the_other_thigh_is_placed_first():
+    """Spoiled KERAAL frames (CTK): a teleported right hip, held by its stand-in, ends next to
+    the left knee, and no pose of the right leg clears the left leg placed before it; the legs
+    go again in the other order, and the right shank must not stay 69 mm inside the left thigh."""
+    spoiled = np.load(Path(__file__).parents[1] / "data" / "keraal" / "spoiled_torn_hip.npz")
+    config = Config(interpolation="linear", placement="paper", stand_in_mode="predict")
+    f = kinfilter.Filter("kinect_v2", config, learn=False)
+    out = [f.update(p, c, t) for p, c, t in zip(spoiled["positions"], spoiled["confidence"], spoiled["t_s"])]
+    traj = f.flush()
+    positions = np.array([pose.positions for pose in out if pose is not None] + list(traj.positions))
+    flags = np.array([pose.flags for pose in out if pose is not None] + list(traj.flags))
+    assert len(positions) == len(spoiled["t_s"])
+    assert worst_penetration_m(_core.SelfCollision(KINECT, f._core.model, config.core().collision), positions) <= TOLERANCE_M
+    knee = KINECT.limbs[int(_core.Limb.leg_right)].middle
+    assert (flags[:, knee] & int(_core.JointFlag.collision)).any()

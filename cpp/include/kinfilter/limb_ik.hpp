@@ -87,6 +87,9 @@ struct LimbSolution {
   bool out_of_reach = false;
   /// A limit (or the predicate) rejected the preferred swivel angle or the target itself.
   bool limited = false;
+  /// No pose within the limits passed the predicate: the limb hangs, though the predicate
+  /// rejects that (a self-collision the limb alone cannot leave).
+  bool rejected = false;
 };
 
 /// One chain's problem: the root stays, the end effector goes as near its target as the
@@ -113,7 +116,7 @@ struct LimbProblem {
 /// that, of the stretched poses raised sideways, forward, backward or across in 30 degree steps,
 /// the one nearest the target that passes both; failing those, the end effector moves toward the
 /// nearest of 300 ends spread over the limb's reach where a valid configuration exists. Only
-/// where none of these is valid does the hanging pose come back, though `extra_check` rejects it.
+/// where none of these is valid does the hanging pose come back, `rejected`.
 LimbSolution solve_limb(const LimbProblem& problem, const LimbLimits& limits,
                         const ChainPredicate& extra_check = {}, const EndPredicate& blocked_end = {});
 
