@@ -118,8 +118,8 @@ STANDING = standing_kinect_v2()
 # The trunk's joints: pelvis, spine, neck, head, shoulders, hips. The random frames keep the trunk
 # tracked and within 5 cm of the standing pose, and throw the limbs about freely. A trunk never
 # tracked has no geometry to keep apart (every joint sits at one point), and one torn apart (a hip
-# at chest height) can leave a limb placed last no valid pose at all: the limbs are solved one
-# after another, each avoiding those before it, not searched jointly.
+# at chest height) can leave a limb no valid pose at all: the limbs are solved one after another,
+# each avoiding those before it (a limb left without one first again), not searched jointly.
 TRUNK = [KINECT.joint_index(n) for n in ("SpineBase", "SpineMid", "Neck", "Head", "SpineShoulder",
                                          "ShoulderLeft", "ShoulderRight", "HipLeft", "HipRight")]
 
