@@ -111,19 +111,22 @@ void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& f
   // Self-collision (Sec. 3): the trunk and the limb roots are final from here on, so the scene
   // the IK checks against is the one of the output pose.
   std::optional<CollisionScene> scene;
+  PositionsMatrix rooted;
   if (config_.collision.enabled) {
-    PositionsMatrix rooted = gated;
+    rooted = gated;
     for (const Limb limb : kLimbs) rooted.row(profile_.limb(limb).root) = chains[index_of(limb)][0].transpose();
     scene.emplace(collision_.scene(rooted));
   }
 
-  for (const Limb limb : kPlacementOrder) {
+  // One limb through the IK against the scene, then into it; false when it found no pose clear
+  // of the limbs placed before it.
+  const auto place = [&](Limb limb) {
     const int l = index_of(limb);
     const LimbJoints& j = profile_.limb(limb);
     const double l1 = model_.bone_lengths_m[2 * l];
     const double l2 = model_.bone_lengths_m[2 * l + 1];
     const auto& x = chains[l];
-    const auto place = [&](const Vec3& middle, const Vec3& end, const LimbAngles& a) {
+    const auto write = [&](const Vec3& middle, const Vec3& end, const LimbAngles& a) {
       out.row(j.root) = x[0].transpose();
       out.row(j.middle) = middle.transpose();
       out.row(j.end) = end.transpose();
@@ -139,8 +142,8 @@ void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& f
       const LimbAngles a = limb_angles(frames.side[l], is_arm(limb), x[0], x[1], x[2]);
       if (within_limits(model_.limits(limb), a) && !(scene && scene->limb_collides(limb, x[0], x[1], x[2]))) {
         if (scene) scene->place_limb(limb, x[0], x[1], x[2]);
-        place(x[1], x[2], a);
-        continue;
+        write(x[1], x[2], a);
+        return true;
       }
     }
     LimbProblem problem;
@@ -203,11 +206,27 @@ void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& f
       flags[j.middle] |= flag_collision;
       flags[j.end] |= flag_collision;
     }
-    place(s.middle, s.end, s.angles);
+    write(s.middle, s.end, s.angles);
     if (s.out_of_reach || beyond_reach[l]) flags[j.end] |= flag_out_of_reach;
     if (s.limited) {
       flags[j.middle] |= flag_limited;
       flags[j.end] |= flag_limited;
+    }
+    return !s.rejected;
+  };
+  std::optional<Limb> hemmed_in;
+  for (const Limb limb : kPlacementOrder) {
+    if (!place(limb) && !hemmed_in) hemmed_in = limb;
+  }
+  // A limb that found no pose clear of those before it (a torn trunk: a hip the tracker threw
+  // against the other thigh, whose leg, placed first, left this one no room) goes first in a
+  // second pass, and the others yield to it instead. The flags are both passes': the frame
+  // stays flagged `collision`.
+  if (hemmed_in) {
+    scene.emplace(collision_.scene(rooted));
+    place(*hemmed_in);
+    for (const Limb limb : kPlacementOrder) {
+      if (limb != *hemmed_in) place(limb);
     }
   }
 }

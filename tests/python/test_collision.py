@@ -1,6 +1,8 @@
 """Self-collision through the bindings: the knobs, and the property that no two checked
 (non-adjacent) segments of an output pose interpenetrate, on random and on real frames."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -116,8 +118,8 @@ STANDING = standing_kinect_v2()
 # The trunk's joints: pelvis, spine, neck, head, shoulders, hips. The random frames keep the trunk
 # tracked and within 5 cm of the standing pose, and throw the limbs about freely. A trunk never
 # tracked has no geometry to keep apart (every joint sits at one point), and one torn apart (a hip
-# at chest height) can leave a limb placed last no valid pose at all: the limbs are solved one
-# after another, each avoiding those before it, not searched jointly.
+# at chest height) can leave a limb no valid pose at all: the limbs are solved one after another,
+# each avoiding those before it (a limb left without one first again), not searched jointly.
 TRUNK = [KINECT.joint_index(n) for n in ("SpineBase", "SpineMid", "Neck", "Head", "SpineShoulder",
                                          "ShoulderLeft", "ShoulderRight", "HipLeft", "HipRight")]
 
@@ -224,3 +226,52 @@ def test_a_hand_hidden_behind_a_turned_trunk_stays_behind(degrees):
     assert np.linalg.norm(first[wrist]) > trunk_distance + 0.1  # behind to begin with
     assert np.linalg.norm(traj.positions[1, wrist]) > trunk_distance
     assert traj.flags[1, wrist] & int(_core.JointFlag.collision)
+
+
+LEGS_HEMMED_IN = np.load(Path(__file__).parents[1] / "data" / "azure_kinect" / "legs_hemmed_in.npz")
+AZURE = _core.profile("azure_kinect")
+
+
+def test_a_torn_pelvis_leaves_the_second_leg_a_valid_pose_nearest_its_target():
+    """Spoiled Azure Kinect frames (a teleported right hip, smoothed into a pelvis torn 40 cm wide
+    and turned over): the left leg, placed first, fills the right leg's target, its previous pose,
+    its hanging pose and every raised stretched one; the right leg must still find a valid pose,
+    not hang through the left shank (41 mm deep)."""
+    config = Config(interpolation="cubic", placement="fit", stand_in_mode="predict")
+    f = kinfilter.Filter("azure_kinect", config, learn=False)
+    out = [f.update(p, c, t) for p, c, t in zip(LEGS_HEMMED_IN["torn_positions"], LEGS_HEMMED_IN["torn_confidence"],
+                                                 LEGS_HEMMED_IN["torn_t_s"])]
+    positions = np.array([pose.positions for pose in out if pose is not None] + list(f.flush().positions))
+    model = _core.SelfCollision(AZURE, f._core.model, config.core().collision)
+    assert len(positions) == len(LEGS_HEMMED_IN["torn_t_s"])
+    assert worst_penetration_m(model, positions) <= TOLERANCE_M
+
+
+def test_crossed_knees_leave_the_second_leg_a_valid_pose():
+    """Spoiled Azure Kinect frames whose knees the stand-ins cross: the right thigh must not stay
+    10 mm inside the left one."""
+    config = Config(interpolation="cubic", placement="paper", stand_in_mode="predict")
+    lengths = list(LEGS_HEMMED_IN["crossed_bone_lengths"])
+    traj = kinfilter.Filter("azure_kinect", config, lengths, learn=False).filter_sequence(
+        LEGS_HEMMED_IN["crossed_positions"], LEGS_HEMMED_IN["crossed_confidence"], LEGS_HEMMED_IN["crossed_t_s"])
+    model = _core.SelfCollision(AZURE, _core.BodyModel.from_lengths(lengths), config.core().collision)
+    assert worst_penetration_m(model, traj.positions) <= TOLERANCE_M
+    leg = AZURE.limbs[int(_core.Limb.leg_right)]
+    assert (traj.flags[:, leg.end] & int(_core.JointFlag.collision)).any()
+
+
+def test_a_hip_thrown_against_the_other_thigh_is_placed_first():
+    """Spoiled KERAAL frames (CTK): a teleported right hip, held by its stand-in, ends next to
+    the left knee, and no pose of the right leg clears the left leg placed before it; the legs
+    go again in the other order, and the right shank must not stay 69 mm inside the left thigh."""
+    spoiled = np.load(Path(__file__).parents[1] / "data" / "keraal" / "spoiled_torn_hip.npz")
+    config = Config(interpolation="linear", placement="paper", stand_in_mode="predict")
+    f = kinfilter.Filter("kinect_v2", config, learn=False)
+    out = [f.update(p, c, t) for p, c, t in zip(spoiled["positions"], spoiled["confidence"], spoiled["t_s"])]
+    traj = f.flush()
+    positions = np.array([pose.positions for pose in out if pose is not None] + list(traj.positions))
+    flags = np.array([pose.flags for pose in out if pose is not None] + list(traj.flags))
+    assert len(positions) == len(spoiled["t_s"])
+    assert worst_penetration_m(_core.SelfCollision(KINECT, f._core.model, config.core().collision), positions) <= TOLERANCE_M
+    knee = KINECT.limbs[int(_core.Limb.leg_right)].middle
+    assert (flags[:, knee] & int(_core.JointFlag.collision)).any()
