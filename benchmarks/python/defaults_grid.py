@@ -6,7 +6,8 @@ chosen").
 
 Each setting runs the evaluation's Experiment 1 with the defaults changed in the named knobs
 alone: `length_prior_weight` with each `placement`, then `smoother_span_s`, then
-`trust_clavicle_length_scale_m`. The columns are the aggregate report's goals of the defaults.
+`trust_clavicle_length_scale_m`, then `trust_neck_scale_m`. The columns are the aggregate
+report's goals of the defaults.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ WEIGHTS = (0.0, 0.25, 0.5, 0.75, 1.0)
 PLACEMENTS = ("fit", "angles")
 SMOOTHER_SPANS_S = (0.15, 0.2, 0.3, 0.4, 0.5, 0.6)
 CLAVICLE_SCALES_M = (0.02, 0.03, 0.05)
+NECK_SCALES_M = (0.02, 0.03, 0.05)
 
 
 def settings() -> dict:
@@ -31,6 +33,7 @@ def settings() -> dict:
     out.update({f"smoother_span_s={s}": {"smoother_span_s": s} for s in SMOOTHER_SPANS_S})
     out.update({f"trust_clavicle_length_scale_m={c}": {"trust_clavicle_length_scale_m": c}
                 for c in CLAVICLE_SCALES_M})
+    out.update({f"trust_neck_scale_m={c}": {"trust_neck_scale_m": c} for c in NECK_SCALES_M})
     return out
 
 

@@ -1,5 +1,6 @@
 #include "kinfilter/observation_trust.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 
@@ -13,26 +14,88 @@ double cauchy(double departure, double scale) {
   return 1.0 / (1.0 + r * r);
 }
 
+// The frame both trunk tests stand on: the hips' right, the trunk's up, forward (columns);
+// nullopt when the hips give no lateral axis.
+std::optional<Eigen::Matrix3d> hips_frame(const SkeletonProfile& profile, const PositionsMatrix& p) {
+  const TrunkAxes trunk = trunk_axes(profile, p);
+  if (!trunk.hips_apart) return std::nullopt;
+  Eigen::Matrix3d axes;
+  axes.col(0) = trunk.hips_right;
+  axes.col(1) = trunk.up;
+  axes.col(2) = trunk.up.cross(trunk.hips_right);
+  return axes;
+}
+
+bool trunk_tracked(const SkeletonProfile& profile, const std::vector<bool>& tracked) {
+  for (const int j : {profile.neck, profile.pelvis, profile.limb(Limb::leg_left).root,
+                      profile.limb(Limb::leg_right).root}) {
+    if (!tracked[j]) return false;
+  }
+  return true;
+}
+
 }  // namespace
+
+double repair_neck(const SkeletonProfile& profile, const TrustConfig& config, PositionsMatrix& observed,
+                   const std::vector<bool>& tracked, const std::array<ClavicleReference, 2>& clavicles,
+                   GirdleReference& girdle) {
+  const int left = profile.limb(Limb::arm_left).root;
+  const int right = profile.limb(Limb::arm_right).root;
+  if (!config.enabled || !trunk_tracked(profile, tracked) || !tracked[left] || !tracked[right]) return 1.0;
+  std::optional<Eigen::Matrix3d> axes = hips_frame(profile, observed);
+  if (!axes) return 1.0;
+  const Vec3 neck = row(observed, profile.neck);
+  const Vec3 pelvis = row(observed, profile.pelvis);
+  const Vec3 l = row(observed, left), r = row(observed, right);
+  const double from_pelvis = (0.5 * (l + r) - pelvis).norm();
+  const Vec3& left_offset = clavicles[index_of(Limb::arm_left)].offset;
+  const Vec3& right_offset = clavicles[index_of(Limb::arm_right)].offset;
+  const bool learned = clavicles[0].weight > 0.0 && clavicles[1].weight > 0.0;
+  const double width = learned ? cauchy(std::abs((l - r).norm() - (left_offset - right_offset).norm()),
+                                        config.neck_scale_m)
+                               : 1.0;
+  double w = 1.0;
+  if (learned && girdle.weight > 0.0) {
+    // A right neck leaves at least one shoulder at its learned distance.
+    const double near = std::min(std::abs((l - neck).norm() - left_offset.norm()),
+                                 std::abs((r - neck).norm() - right_offset.norm()));
+    const double agree =
+        width * cauchy(std::abs(from_pelvis - girdle.shoulders_from_pelvis_m), config.neck_scale_m);
+    w = 1.0 - (1.0 - cauchy(near, config.neck_scale_m)) * agree;
+  }
+  if (w < 1.0) {
+    // The neck the shoulders put there: each shoulder less its learned offset, in a frame whose
+    // up axis the neck itself sets, so a few fixed-point steps (each moves the axis less).
+    PositionsMatrix p = observed;
+    Vec3 place = neck;
+    for (int step = 0; step < 3 && axes; ++step) {
+      place = 0.5 * ((l - *axes * left_offset) + (r - *axes * right_offset));
+      p.row(profile.neck) = place.transpose();
+      axes = hips_frame(profile, p);
+    }
+    const Vec3 shift = (1.0 - w) * (place - neck);
+    observed.row(profile.neck) += shift.transpose();
+    if (tracked[profile.head]) observed.row(profile.head) += shift.transpose();
+  }
+  if (girdle.weight < config.clavicle_learn_frames) {
+    girdle.weight += width;
+    if (girdle.weight > 0.0) {
+      girdle.shoulders_from_pelvis_m += (width / girdle.weight) * (from_pelvis - girdle.shoulders_from_pelvis_m);
+    }
+  }
+  return w;
+}
 
 std::array<double, 2> repair_shoulders(const SkeletonProfile& profile, const TrustConfig& config,
                                        PositionsMatrix& observed, const std::vector<bool>& tracked,
                                        std::array<ClavicleReference, 2>& references) {
   std::array<double, 2> trust{1.0, 1.0};
-  const int left_hip = profile.limb(Limb::leg_left).root;
-  const int right_hip = profile.limb(Limb::leg_right).root;
-  if (!config.enabled) return trust;
-  for (const int j : {profile.neck, profile.pelvis, left_hip, right_hip}) {
-    if (!tracked[j]) return trust;
-  }
+  if (!config.enabled || !trunk_tracked(profile, tracked)) return trust;
   // The trunk frame from the hips, not the shoulders under test.
-  const TrunkAxes trunk = trunk_axes(profile, observed);
-  if (!trunk.hips_apart) return trust;
+  const std::optional<Eigen::Matrix3d> frame = hips_frame(profile, observed);
+  if (!frame) return trust;
+  const Eigen::Matrix3d& axes = *frame;
   const Vec3 neck = row(observed, profile.neck);
-  Eigen::Matrix3d axes;
-  axes.col(0) = trunk.hips_right;
-  axes.col(1) = trunk.up;
-  axes.col(2) = trunk.up.cross(trunk.hips_right);
   for (const Limb arm : kArms) {
     const int shoulder = profile.limb(arm).root;
     if (!tracked[shoulder]) continue;

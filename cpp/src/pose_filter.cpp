@@ -117,6 +117,7 @@ void PoseFilter::reset() {
   stand_in_start_.assign(profile_.joint_count(), StandInStart{});
   rejected_.assign(profile_.joint_count(), false);
   clavicles_ = {};
+  girdle_ = {};
 }
 
 void PoseFilter::set_bone_lengths(const std::array<double, kBoneCount>& bone_lengths_m) {
@@ -246,6 +247,12 @@ PoseFilter::Keyframe PoseFilter::solve_keyframe(const Eigen::Ref<const Positions
     if (count > 0) root /= count;
   }
 
+  // A neck the tracker threw aside goes back between the shoulders before they are judged by it.
+  const double neck_trust = repair_neck(profile_, config_.trust, positions, tracked, clavicles_, girdle_);
+  if (tracked[profile_.neck] && confidence[profile_.neck] * neck_trust < config_.confidence_threshold) {
+    k.flags[profile_.neck] |= flag_distrusted;
+    if (tracked[profile_.head]) k.flags[profile_.head] |= flag_distrusted;
+  }
   // A shoulder the tracker lost goes toward its learned place before its arm is judged or placed.
   const std::array<double, 2> shoulder_trust =
       repair_shoulders(profile_, config_.trust, positions, tracked, clavicles_);

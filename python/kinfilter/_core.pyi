@@ -643,8 +643,8 @@ class TrustConfig:
     """
     The model's own confidence in each observation.
     """
-    fields: typing.ClassVar[tuple] = (('enabled', "the model's tests of each observation; off, only the tracker's confidence counts (Eq. (1) as published)"), ('length_scale_m', "an observed bone departing from the model's length by d weighs its distal joint (and the elbow or knee) by 1 / (1 + (d / length_scale_m)^2), metres in [0.005, 1]"), ('max_speed_m_s', "a joint observed moving faster than this relative to the torso root since the previous frame is weighted by (max_speed_m_s / speed)^2; a stand-in's velocity is capped to it, m/s in [0.5, 100]"), ('outside_limits_weight', "weight of a limb's middle and end joints when the observed chain breaks a joint limit (1: no test), a value in [0, 1]"), ('swap_margin_m', "a limb pair whose observed middle and end joints fit the previous pose's other side better by more than this sum of distances is swapped back, metres in (0, 10]"), ('clavicle_length_scale_m', 'a shoulder whose distance from the neck departs from the learned one by d is weighted by w = 1 / (1 + (d / clavicle_length_scale_m)^2) and moved to w x the observation + (1 - w) x the learned place, metres in [0.005, 1]'), ('clavicle_learn_frames', "observed frames, each counted by its weight, averaged into each shoulder's learned place relative to the trunk before it is frozen, an integer in [1, 100000]"))
-    def __init__(self, enabled: bool = True, length_scale_m: typing.SupportsFloat | typing.SupportsIndex = 0.08, max_speed_m_s: typing.SupportsFloat | typing.SupportsIndex = 8.0, outside_limits_weight: typing.SupportsFloat | typing.SupportsIndex = 0.5, swap_margin_m: typing.SupportsFloat | typing.SupportsIndex = 0.2, clavicle_length_scale_m: typing.SupportsFloat | typing.SupportsIndex = 0.03, clavicle_learn_frames: typing.SupportsInt | typing.SupportsIndex = 60) -> None:
+    fields: typing.ClassVar[tuple] = (('enabled', "the model's tests of each observation; off, only the tracker's confidence counts (Eq. (1) as published)"), ('length_scale_m', "an observed bone departing from the model's length by d weighs its distal joint (and the elbow or knee) by 1 / (1 + (d / length_scale_m)^2), metres in [0.005, 1]"), ('max_speed_m_s', "a joint observed moving faster than this relative to the torso root since the previous frame is weighted by (max_speed_m_s / speed)^2; a stand-in's velocity is capped to it, m/s in [0.5, 100]"), ('outside_limits_weight', "weight of a limb's middle and end joints when the observed chain breaks a joint limit (1: no test), a value in [0, 1]"), ('swap_margin_m', "a limb pair whose observed middle and end joints fit the previous pose's other side better by more than this sum of distances is swapped back, metres in (0, 10]"), ('clavicle_length_scale_m', 'a shoulder whose distance from the neck departs from the learned one by d is weighted by w = 1 / (1 + (d / clavicle_length_scale_m)^2) and moved to w x the observation + (1 - w) x the learned place, metres in [0.005, 1]'), ('clavicle_learn_frames', "observed frames, each counted by its weight, averaged into each shoulder's learned place relative to the trunk before it is frozen, an integer in [1, 100000]"), ('neck_scale_m', "the neck is weighted by w = 1 - (1 - c(d_near)) c(d_width) c(d_pelvis), c(d) = 1 / (1 + (d / neck_scale_m)^2), from the departures of its distance to the nearer shoulder, of the shoulders' width and of their midpoint's distance from the pelvis; it and the head move by (1 - w) toward the neck's learned place between the shoulders, metres in [0.005, 1]"))
+    def __init__(self, enabled: bool = True, length_scale_m: typing.SupportsFloat | typing.SupportsIndex = 0.08, max_speed_m_s: typing.SupportsFloat | typing.SupportsIndex = 8.0, outside_limits_weight: typing.SupportsFloat | typing.SupportsIndex = 0.5, swap_margin_m: typing.SupportsFloat | typing.SupportsIndex = 0.2, clavicle_length_scale_m: typing.SupportsFloat | typing.SupportsIndex = 0.03, clavicle_learn_frames: typing.SupportsInt | typing.SupportsIndex = 60, neck_scale_m: typing.SupportsFloat | typing.SupportsIndex = 0.03) -> None:
         """
         Keyword construction; every field defaults to the C++ default. ValueError
         naming the field for a value out of its range.
@@ -694,6 +694,14 @@ class TrustConfig:
         """
     @max_speed_m_s.setter
     def max_speed_m_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def neck_scale_m(self) -> float:
+        """
+        the neck is weighted by w = 1 - (1 - c(d_near)) c(d_width) c(d_pelvis), c(d) = 1 / (1 + (d / neck_scale_m)^2), from the departures of its distance to the nearer shoulder, of the shoulders' width and of their midpoint's distance from the pelvis; it and the head move by (1 - w) toward the neck's learned place between the shoulders, metres in [0.005, 1]
+        """
+    @neck_scale_m.setter
+    def neck_scale_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def outside_limits_weight(self) -> float:

@@ -216,6 +216,50 @@ TEST(Trust, AShoulderPulledTowardTheHeadGoesBackToItsLearnedPlace) {
   }
 }
 
+TEST(Trust, ANeckThrownAsideWhileTheShouldersStayGoesBackBetweenThem) {
+  const SkeletonProfile& k = profile("kinect_v2");
+  const int neck = k.neck, head = k.head;
+  const int left = k.limb(Limb::arm_left).root, right = k.limb(Limb::arm_right).root;
+  const FilterConfig config = stages(true, StandInMode::hold, 0.0);
+  std::vector<PositionsMatrix> frames(config.trust.clavicle_learn_frames + 20, standing(k));
+  std::vector<Eigen::VectorXd> confidence(frames.size(), Eigen::VectorXd::Ones(k.joint_count()));
+  // After the learning phase, the tracker's neck and head 15 cm toward the right shoulder for
+  // five frames, the shoulders where they were (ELK's lying performer).
+  const int from = config.trust.clavicle_learn_frames + 5;
+  const Eigen::RowVector3d aside = 0.15 * (frames[0].row(right) - frames[0].row(left)).normalized();
+  for (int i = from; i < from + 5; ++i) {
+    frames[i].row(neck) += aside;
+    frames[i].row(head) += aside;
+  }
+  PoseFilter f(k, standing_model(k), config);
+  const auto poses = run(f, frames, confidence);
+  for (int i = from; i < from + 5; ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_TRUE(poses[i].flags[neck] & flag_distrusted);
+    EXPECT_TRUE(poses[i].flags[head] & flag_distrusted);
+    EXPECT_LT((poses[i].positions.row(neck) - standing(k).row(neck)).norm(), 0.01);
+    EXPECT_LT((poses[i].positions.row(head) - standing(k).row(head)).norm(), 0.01);
+    // Judged against the thrown neck, the clavicle test would have pulled both shoulders after it.
+    for (const int shoulder : {left, right}) {
+      EXPECT_FALSE(poses[i].flags[shoulder] & flag_distrusted);
+      EXPECT_LT((poses[i].positions.row(shoulder) - standing(k).row(shoulder)).norm(), 0.01);
+    }
+  }
+  EXPECT_FALSE(poses[from + 10].flags[neck] & flag_distrusted);
+
+  // One shoulder lost instead: it alone departs, the neck stays trusted and the shoulder is judged.
+  std::vector<PositionsMatrix> lost(frames.size(), standing(k));
+  for (int i = from; i < from + 5; ++i) lost[i].row(left) += 0.5 * (lost[i].row(neck) - lost[i].row(left));
+  PoseFilter g(k, standing_model(k), config);
+  const auto judged = run(g, lost, confidence);
+  for (int i = from; i < from + 5; ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_FALSE(judged[i].flags[neck] & flag_distrusted);
+    EXPECT_LT((judged[i].positions.row(neck) - standing(k).row(neck)).norm(), 1e-6);
+    EXPECT_TRUE(judged[i].flags[left] & flag_distrusted);
+  }
+}
+
 // The clavicle test stands its frame on the hips and the trunk's axis: hips that coincide give
 // it no lateral axis, and the shoulders are then left as observed, untested.
 TEST(Trust, HipsWithoutAWidthLeaveTheShouldersUntested) {

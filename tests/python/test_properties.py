@@ -152,14 +152,15 @@ def test_flags_account_for_every_change(keraal_positions):
     joint other than an elbow or knee moves only for a reason its flags give."""
     # With every stage, too: `corrected` marks each moved joint, and (every joint tracked here)
     # the joints the model distrusted are held, but for shoulders, which go toward their learned
-    # place instead.
+    # place instead, and the neck and head, which go back between the shoulders.
     traj = kinfilter.Filter("kinect_v2").filter_sequence(keraal_positions)
     moved = np.linalg.norm(traj.positions - keraal_positions, axis=2) > 1e-9
     np.testing.assert_array_equal(moved, (traj.flags & CORRECTED) != 0)
-    shoulders = np.zeros(traj.flags.shape[1], bool)
-    shoulders[[limb.root for limb in _core.profile("kinect_v2").limbs[:2]]] = True
+    profile = _core.profile("kinect_v2")
+    repaired = np.zeros(traj.flags.shape[1], bool)
+    repaired[[limb.root for limb in profile.limbs[:2]] + [profile.neck, profile.head]] = True
     distrusted = (traj.flags & DISTRUSTED) != 0
-    np.testing.assert_array_equal((traj.flags & HELD) != 0, distrusted & ~shoulders)
+    np.testing.assert_array_equal((traj.flags & HELD) != 0, distrusted & ~repaired)
     for placement in ("fit", "paper"):
         config = dict(ALGORITHM_1, placement=placement)
         traj = kinfilter.Filter("kinect_v2", config=config).filter_sequence(keraal_positions)

@@ -37,6 +37,11 @@ struct TrustConfig {
   /// centimetres: the weight halves at 3 cm.
   double clavicle_length_scale_m = 0.03;
   int clavicle_learn_frames = 60;
+  /// In KERAAL's well-tracked frames the tracker's shoulder width, its shoulders' midpoint's
+  /// distance from the pelvis and its neck's distance from the nearer shoulder depart from
+  /// their medians by 0.1-0.7 cm in half of them and by at most 2 cm in 99 % (CTK's width 4 cm,
+  /// its raised arms): like the clavicle, a weight of 0.7 at 2 cm, halved at 3 cm.
+  double neck_scale_m = 0.03;
 
   static auto fields() {
     using C = TrustConfig;
@@ -69,7 +74,14 @@ struct TrustConfig {
         config_field("clavicle_learn_frames", &C::clavicle_learn_frames,
                      "observed frames, each counted by its weight, averaged into each shoulder's "
                      "learned place relative to the trunk before it is frozen",
-                     Range{1, 100000, "an integer"}));
+                     Range{1, 100000, "an integer"}),
+        config_field("neck_scale_m", &C::neck_scale_m,
+                     "the neck is weighted by w = 1 - (1 - c(d_near)) c(d_width) c(d_pelvis), c(d) = "
+                     "1 / (1 + (d / neck_scale_m)^2), from the departures of its distance to the "
+                     "nearer shoulder, of the shoulders' width and of their midpoint's distance "
+                     "from the pelvis; it and the head move by (1 - w) toward the neck's learned "
+                     "place between the shoulders",
+                     Range{0.005, 1.0, "metres"}));
   }
   /// Throws std::invalid_argument naming the field ("config.trust.length_scale_m = ..."), its
   /// value and the allowed range.
@@ -84,6 +96,28 @@ struct ClavicleReference {
   Vec3 offset = Vec3::Zero();
   double weight = 0.0;  ///< the trust of the frames averaged so far; 0 before the first
 };
+
+/// What the neck test learns besides the clavicles: the distance from the pelvis to the
+/// shoulders' midpoint, the mean over the first `clavicle_learn_frames` frames, each weighted by
+/// how well the shoulders' width fits the clavicles' (1 before those are learned); then frozen.
+struct GirdleReference {
+  double shoulders_from_pelvis_m = 0.0;
+  double weight = 0.0;  ///< the weight of the frames averaged so far; 0 before the first
+};
+
+/// The neck test, before the clavicle test judges the shoulders against the neck: the tracker
+/// throws its neck and head aside while both shoulders stay (KERAAL ELK's lying performer: 17
+/// and 26 cm in one frame). A neck far from both shoulders' learned places is wrong when the
+/// shoulders agree with the rest of the trunk, with each other (their width) and with the pelvis
+/// (their midpoint's distance from it); when they do not, a shoulder is the likelier culprit and
+/// the clavicle test judges it. The weight w (TrustConfig::neck_scale_m) moves the neck to w x
+/// the observation + (1 - w) x its place from the two shoulders and their learned offsets (in
+/// the hips' frame, as the clavicle test stands), and the head (which the collision scene
+/// places) by the same step. Needs the trunk (neck, pelvis, hips) and both shoulders `tracked`,
+/// the hips apart and both clavicles learned; returns 1 where untested. Updates `girdle`.
+double repair_neck(const SkeletonProfile& profile, const TrustConfig& config, PositionsMatrix& observed,
+                   const std::vector<bool>& tracked, const std::array<ClavicleReference, 2>& clavicles,
+                   GirdleReference& girdle);
 
 /// The clavicle test: the tracker loses a shoulder against the head or the trunk (KERAAL ELK's
 /// lying performer, CTK's raised arm) with the rest of the trunk right, and the arm's frames,

@@ -108,7 +108,8 @@ enum JointFlag : std::uint16_t {
   flag_no_data = 1u << 7,
   /// The tracker was confident, but the model distrusted the observation (observation_trust.hpp)
   /// below the confidence threshold: a stand-in took its place (a shoulder: it went more than
-  /// halfway to its learned place, `repair_shoulders`).
+  /// halfway to its learned place, `repair_shoulders`; the neck and head: the neck did,
+  /// `repair_neck`).
   flag_distrusted = 1u << 8,
   /// The observation took the other side's joint: a left/right swap, repaired.
   flag_swap_repaired = 1u << 9,
@@ -357,6 +358,8 @@ class PoseFilter {
   std::vector<StandInStart> stand_in_start_;
   // Each arm's learned shoulder place (the clavicle test, observation_trust.hpp).
   std::array<ClavicleReference, 2> clavicles_;
+  // The shoulders' learned distance from the pelvis (the neck test, observation_trust.hpp).
+  GirdleReference girdle_;
 };
 
 }  // namespace kinfilter
