@@ -34,6 +34,31 @@ bool trunk_tracked(const SkeletonProfile& profile, const std::vector<bool>& trac
   return true;
 }
 
+// The joints that go with the head when the neck is moved: the head, those the profile's bones
+// hang from it (the face) and those between the neck and the head (Kinect v2's Neck), so the
+// repaired head keeps its own joints with it.
+std::vector<int> head_joints(const SkeletonProfile& profile) {
+  const int joints = profile.joint_count();
+  std::vector<int> parent(joints, -1);
+  for (const auto& bone : profile.bones) parent[bone[1]] = bone[0];
+  // The ancestors of j up to the root, at most one per joint (the bones form a tree).
+  const auto reaches = [&](int j, int target, int stop) {
+    for (int a = j, steps = 0; a >= 0 && steps <= joints; a = parent[a], ++steps) {
+      if (a == target) return true;
+      if (a == stop) return false;
+    }
+    return false;
+  };
+  std::vector<int> out;
+  for (int j = 0; j < joints; ++j) {
+    if (j != profile.neck && reaches(j, profile.head, profile.neck)) out.push_back(j);
+  }
+  if (reaches(profile.head, profile.neck, -1)) {
+    for (int a = parent[profile.head]; a >= 0 && a != profile.neck; a = parent[a]) out.push_back(a);
+  }
+  return out;
+}
+
 }  // namespace
 
 double repair_neck(const SkeletonProfile& profile, const TrustConfig& config, PositionsMatrix& observed,
@@ -75,7 +100,9 @@ double repair_neck(const SkeletonProfile& profile, const TrustConfig& config, Po
     }
     const Vec3 shift = (1.0 - w) * (place - neck);
     observed.row(profile.neck) += shift.transpose();
-    if (tracked[profile.head]) observed.row(profile.head) += shift.transpose();
+    for (const int j : head_joints(profile)) {
+      if (tracked[j]) observed.row(j) += shift.transpose();
+    }
   }
   if (girdle.weight < config.clavicle_learn_frames) {
     girdle.weight += width;

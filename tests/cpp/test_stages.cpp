@@ -227,9 +227,9 @@ TEST(Trust, ANeckThrownAsideWhileTheShouldersStayGoesBackBetweenThem) {
   // five frames, the shoulders where they were (ELK's lying performer).
   const int from = config.trust.clavicle_learn_frames + 5;
   const Eigen::RowVector3d aside = 0.15 * (frames[0].row(right) - frames[0].row(left)).normalized();
+  const int between = k.joint_index("Neck");  // Kinect v2's joint between the neck and the head
   for (int i = from; i < from + 5; ++i) {
-    frames[i].row(neck) += aside;
-    frames[i].row(head) += aside;
+    for (const int j : {neck, between, head}) frames[i].row(j) += aside;
   }
   PoseFilter f(k, standing_model(k), config);
   const auto poses = run(f, frames, confidence);
@@ -239,6 +239,7 @@ TEST(Trust, ANeckThrownAsideWhileTheShouldersStayGoesBackBetweenThem) {
     EXPECT_TRUE(poses[i].flags[head] & flag_distrusted);
     EXPECT_LT((poses[i].positions.row(neck) - standing(k).row(neck)).norm(), 0.01);
     EXPECT_LT((poses[i].positions.row(head) - standing(k).row(head)).norm(), 0.01);
+    EXPECT_LT((poses[i].positions.row(between) - standing(k).row(between)).norm(), 0.01);
     // Judged against the thrown neck, the clavicle test would have pulled both shoulders after it.
     for (const int shoulder : {left, right}) {
       EXPECT_FALSE(poses[i].flags[shoulder] & flag_distrusted);

@@ -113,7 +113,8 @@ struct GirdleReference {
 /// the clavicle test judges it. The weight w (TrustConfig::neck_scale_m) moves the neck to w x
 /// the observation + (1 - w) x its place from the two shoulders and their learned offsets (in
 /// the hips' frame, as the clavicle test stands), and the head (which the collision scene
-/// places) by the same step. Needs the trunk (neck, pelvis, hips) and both shoulders `tracked`,
+/// places) by the same step, with the joints the profile's bones hang from it (the face) or
+/// put between it and the neck. Needs the trunk (neck, pelvis, hips) and both shoulders `tracked`,
 /// the hips apart and both clavicles learned; returns 1 where untested. Updates `girdle`.
 double repair_neck(const SkeletonProfile& profile, const TrustConfig& config, PositionsMatrix& observed,
                    const std::vector<bool>& tracked, const std::array<ClavicleReference, 2>& clavicles,
