@@ -53,11 +53,12 @@ def main(folder: Path) -> None:
     print("| setting | CTK worst joint (x raw) | RTK and ELK mean (x raw) | largest jitter (x raw) "
           "| largest lag (ms) | arm lengths vs SCoRE (mm) |")
     print("|---|---|---|---|---|---|")
+    # Three decimals: the goals sit at 0.90 and 1.00, where two would hide which side a setting is on.
     for setting in grid:
         rows = {trial: {ablation.DEFAULT_STREAM: table[setting]} for trial, table in per_trial.items()}
         errors = {trial: {ablation.DEFAULT_STREAM: e[setting]} for trial, e in length_errors.items()}
         measured = [g.measured for g in ablation.goals(rows, errors)]
-        print("| " + setting + " | " + " | ".join("–" if m is None else f"{m:.2f}" for m in measured) + " |")
+        print("| " + setting + " | " + " | ".join("–" if m is None else f"{m:.3f}" for m in measured) + " |")
 
 
 if __name__ == "__main__":

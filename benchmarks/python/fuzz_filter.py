@@ -114,8 +114,10 @@ def _check_poses(count, positions, angles, lengths, model, profile, config):
         limits = model.limits(_core.Limb(l))
         plane, elevation, _, flexion = angles[:, 4 * l:4 * l + 4].T
         over = flexion > limits.max_flexion_rad + ANGLE_TOLERANCE_RAD
-        over |= ~np.array([limits.elevation_allowed(x, e - ANGLE_TOLERANCE_RAD) for x, e in zip(plane, elevation)],
-                          bool)
+        # Near the pole overhead a higher elevation can be the allowed one (a meridian allowed
+        # whole), so the tolerance is tried on both sides.
+        over |= ~np.array([any(limits.elevation_allowed(x, e + d) for d in (-ANGLE_TOLERANCE_RAD, ANGLE_TOLERANCE_RAD))
+                           for x, e in zip(plane, elevation)], bool)
         count["limit_violations"] += int(over.sum())
     if lengths is not None and config.collision_enabled:
         rows, pose_row = np.unique(lengths, axis=0, return_inverse=True)

@@ -56,7 +56,10 @@ def check_pose_properties(profile_name, inputs, traj, model, rotation_frame_is_o
         cos_elevation = -np.einsum("ij,ij->i", upper, up) / np.linalg.norm(upper, axis=1)
         np.testing.assert_allclose(np.cos(elevation), cos_elevation, atol=1e-7)
         assert (flexion <= limits.max_flexion_rad + ANGLE_TOLERANCE_RAD).all()
-        assert all(limits.elevation_allowed(p, e - ANGLE_TOLERANCE_RAD) for p, e in zip(plane, elevation))
+        # Near the pole overhead a higher elevation can be the allowed one (a meridian allowed
+        # whole), so the tolerance is tried on both sides.
+        assert all(any(limits.elevation_allowed(p, e + d) for d in (-ANGLE_TOLERANCE_RAD, ANGLE_TOLERANCE_RAD))
+                   for p, e in zip(plane, elevation))
         internal = np.array([limits.max_rotation_at(e, f, True) for e, f in zip(elevation, flexion)])
         external = np.array([limits.max_rotation_at(e, f, False) for e, f in zip(elevation, flexion)])
         assert (rotation <= internal + ANGLE_TOLERANCE_RAD).all()
