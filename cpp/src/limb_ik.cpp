@@ -304,7 +304,8 @@ LimbSolution solve_limb(const LimbProblem& p, const LimbLimits& limits,
   // No swivel angle is valid here: move the end effector toward a valid pose, to the nearest point
   // of the way there where a valid configuration exists (Sec. 3). The way turns the direction
   // and scales the reach, so it never passes through the root. First toward the previous valid
-  // pose, then toward the limb hanging stretched along the trunk (inside every limit table).
+  // pose; then toward the valid end effector nearest the target; then toward the limb hanging
+  // stretched along the trunk (inside every limit table).
   out.limited = true;
   const auto toward = [&](const Vec3& goal_end, const std::optional<Vec3>& goal_middle)
       -> std::optional<std::pair<Candidate, Vec3>> {
@@ -346,6 +347,12 @@ LimbSolution solve_limb(const LimbProblem& p, const LimbLimits& limits,
                                     : std::nullopt;
     moved = toward(p.root + *p.previous_end_from_root, previous_middle);
   }
+  // Where the way back fails too, Eq. (2) still asks for the end effector as near its target as
+  // the model allows: the ends spread over the limb's whole reach, nearest the target first, each
+  // with its swivel scan, until one is valid, then the way toward it. Hanging comes after: the
+  // boundary on its way can lie far from the target, below whatever blocks the way down. Up to
+  // kShellEnds scans, only in frames with no way back.
+  if (!moved) moved = nearest_valid_on_shell(p.root, end, reach_min, reach_max, toward);
   if (!moved) moved = toward(p.root - reach_max * p.frame.up, p.root - l1 * p.frame.up);
   if (moved) {
     out.middle = moved->first.middle;
@@ -376,17 +383,6 @@ LimbSolution solve_limb(const LimbProblem& p, const LimbLimits& limits,
     }
   }
   if (nearest) return *nearest;
-  // None of those is valid either (a knee crossed behind the other leg, or a torn trunk whose
-  // first leg placed fills the second's way down), yet valid poses may remain elsewhere: the
-  // end effectors spread over the limb's whole reach, nearest the target first, each with its
-  // swivel scan, until one is valid; then the way toward it as above, to the nearest point of
-  // that way where a valid configuration exists. Up to kShellEnds scans, and reached only here.
-  if (const auto found = nearest_valid_on_shell(p.root, end, reach_min, reach_max, toward)) {
-    out.middle = found->first.middle;
-    out.end = found->second;
-    out.angles = found->first.angles;
-    return out;
-  }
   stretched(0.0, p.frame.out);
   out.rejected = true;
   return out;

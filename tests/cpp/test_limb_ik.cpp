@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -157,6 +158,28 @@ TEST(SolveLimb, WhereEveryFallbackPoseIsRejectedAValidPoseElsewhereIsFound) {
   EXPECT_TRUE(check(root, s.middle, s.end));
   EXPECT_TRUE(within_limits(default_arm_limits(), s.angles));
   EXPECT_LT((s.end - target).norm(), (allowed - target).norm());
+  EXPECT_NEAR((s.middle - root).norm(), 0.30, kLengthTolerance_m);
+  EXPECT_NEAR((s.end - s.middle).norm(), 0.25, kLengthTolerance_m);
+}
+
+TEST(SolveLimb, WithNoWayBackTheValidPoseNearestTheTargetComesBeforeTheWayDown) {
+  // The extra check rejects a hand within 4 cm of the target, held out to the side, and a band
+  // of elevations below it (15 to 75 degrees), as a body in the arm's way down would: with no
+  // previous pose to go back to, the arm must stay near the target, not slide down the band's
+  // far side toward hanging, half a metre away.
+  const Vec3 root(0.2, 1.4, 0.0);
+  const Vec3 target = root + Vec3(0.5, 0.0, 0.0);
+  const ChainPredicate check = [&](const Vec3&, const Vec3&, const Vec3& end) {
+    const Vec3 d = (end - root).normalized();
+    const double elevation = std::acos(std::clamp(-d.y(), -1.0, 1.0));
+    const bool in_band = elevation > 15.0 * kPi / 180.0 && elevation < 75.0 * kPi / 180.0;
+    return (end - target).norm() > 0.04 && !in_band;
+  };
+  const LimbSolution s = solve_limb(right_arm(target), default_arm_limits(), check);
+  EXPECT_TRUE(s.limited);
+  EXPECT_TRUE(check(root, s.middle, s.end));
+  EXPECT_TRUE(within_limits(default_arm_limits(), s.angles));
+  EXPECT_LT((s.end - target).norm(), 0.1);
   EXPECT_NEAR((s.middle - root).norm(), 0.30, kLengthTolerance_m);
   EXPECT_NEAR((s.end - s.middle).norm(), 0.25, kLengthTolerance_m);
 }

@@ -111,12 +111,12 @@ struct LimbProblem {
 };
 
 /// Solves Eq. (2) for one chain. Never fails: when no swivel angle is valid for the target, the
-/// end effector is moved toward the previous valid pose until one is, and as a last resort the
-/// limb hangs stretched along -up (a pose inside every limit table), or, if `extra_check` rejects
-/// that, of the stretched poses raised sideways, forward, backward or across in 30 degree steps,
-/// the one nearest the target that passes both; failing those, the end effector moves toward the
-/// nearest of 300 ends spread over the limb's reach where a valid configuration exists. Only
-/// where none of these is valid does the hanging pose come back, `rejected`.
+/// end effector is moved toward the previous valid pose until one is; failing that, toward the
+/// nearest of 300 ends spread over the limb's reach where a valid configuration exists; then
+/// toward the limb hanging stretched along -up (a pose inside every limit table). As a last
+/// resort it hangs so, or, if `extra_check` rejects that, of the stretched poses raised sideways,
+/// forward, backward or across in 30 degree steps, the one nearest the target that passes both.
+/// Only where none of these is valid does the hanging pose come back, `rejected`.
 LimbSolution solve_limb(const LimbProblem& problem, const LimbLimits& limits,
                         const ChainPredicate& extra_check = {}, const EndPredicate& blocked_end = {});
 
