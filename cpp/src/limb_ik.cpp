@@ -352,7 +352,7 @@ LimbSolution solve_limb(const LimbProblem& p, const LimbLimits& limits,
   // with its swivel scan, until one is valid, then the way toward it. Hanging comes after: the
   // boundary on its way can lie far from the target, below whatever blocks the way down. Up to
   // kShellEnds scans, only in frames with no way back.
-  if (!moved) moved = nearest_valid_on_shell(p.root, end, reach_min, reach_max, toward);
+  if (!moved && p.target_observed) moved = nearest_valid_on_shell(p.root, end, reach_min, reach_max, toward);
   if (!moved) moved = toward(p.root - reach_max * p.frame.up, p.root - l1 * p.frame.up);
   if (moved) {
     out.middle = moved->first.middle;
@@ -383,6 +383,16 @@ LimbSolution solve_limb(const LimbProblem& p, const LimbLimits& limits,
     }
   }
   if (nearest) return *nearest;
+  // None of those is valid either (a knee crossed behind the other leg, or a torn trunk whose
+  // first leg placed fills the second's way down), yet valid poses may remain elsewhere.
+  if (!p.target_observed) {
+    if (const auto found = nearest_valid_on_shell(p.root, end, reach_min, reach_max, toward)) {
+      out.middle = found->first.middle;
+      out.end = found->second;
+      out.angles = found->first.angles;
+      return out;
+    }
+  }
   stretched(0.0, p.frame.out);
   out.rejected = true;
   return out;

@@ -161,6 +161,7 @@ void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& f
     problem.distal_length_m = l2;
     problem.frame = frames.side[l];
     problem.arm = is_arm(limb);
+    problem.target_observed = (flags[j.end] & flag_observed) != 0;
     // What the collision predicate reads and writes, behind one reference: a std::function keeps
     // a callable of one pointer in place, where three would cost a heap allocation per limb.
     struct CollisionCheck {

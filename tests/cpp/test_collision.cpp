@@ -428,7 +428,7 @@ LimbProblem low_right_arm() {
 
 }  // namespace
 
-TEST(SelfCollision, TheIkFallbackIsNoFartherThanTheNearestStretchedPoseThePredicateAccepts) {
+TEST(SelfCollision, TheIkLastResortIsTheNearestPoseThePredicateAccepts) {
   LimbProblem p = low_right_arm();
   int calls = 0;
   // Only a hand at least 45 cm above the shoulder is accepted.
@@ -439,15 +439,14 @@ TEST(SelfCollision, TheIkFallbackIsNoFartherThanTheNearestStretchedPoseThePredic
   const LimbSolution s = solve_limb(p, default_arm_limits(), high);
   EXPECT_GT(calls, 0);
   EXPECT_TRUE(s.limited);
-  EXPECT_FALSE(s.rejected);
   EXPECT_TRUE(high(p.root, s.middle, s.end));
   EXPECT_TRUE(within_limits(default_arm_limits(), s.angles));
-  // Of the stretched poses, raised 150 degrees sideways (out) is the nearest this target; the
-  // search over the limb's reach finds a valid hand at least as near.
+  // Raised 150 degrees sideways (out) is nearer this target than 150 degrees forward, across or
+  // backward, and 180 degrees is farther than both.
   const double elevation_rad = 5.0 * 3.14159265358979323846 / 6.0;
   const double c = std::cos(elevation_rad), sn = std::sin(elevation_rad);
-  const Vec3 stretched = p.root + 0.55 * (-c * Vec3::UnitY() + sn * Vec3::UnitX());
-  EXPECT_LE((s.end - p.target).norm(), (stretched - p.target).norm()) << s.end.transpose();
+  const Vec3 expected = p.root + 0.55 * (-c * Vec3::UnitY() + sn * Vec3::UnitX());
+  EXPECT_TRUE(s.end.isApprox(expected, 1e-9)) << s.end.transpose();
 }
 
 TEST(SelfCollision, AnEndThatCollidesCollidesForEveryMiddleJoint) {

@@ -175,7 +175,9 @@ TEST(SolveLimb, WithNoWayBackTheValidPoseNearestTheTargetComesBeforeTheWayDown) 
     const bool in_band = elevation > 15.0 * kPi / 180.0 && elevation < 75.0 * kPi / 180.0;
     return (end - target).norm() > 0.04 && !in_band;
   };
-  const LimbSolution s = solve_limb(right_arm(target), default_arm_limits(), check);
+  LimbProblem p = right_arm(target);
+  p.target_observed = true;
+  const LimbSolution s = solve_limb(p, default_arm_limits(), check);
   EXPECT_TRUE(s.limited);
   EXPECT_TRUE(check(root, s.middle, s.end));
   EXPECT_TRUE(within_limits(default_arm_limits(), s.angles));

@@ -108,15 +108,19 @@ struct LimbProblem {
   double distal_length_m = 0.0;
   SideFrame frame;
   bool arm = true;
+  /// The target is this frame's observation of the end effector (not a stand-in): only then is
+  /// the valid pose nearest it worth a search before the way down.
+  bool target_observed = false;
 };
 
 /// Solves Eq. (2) for one chain. Never fails: when no swivel angle is valid for the target, the
-/// end effector is moved toward the previous valid pose until one is; failing that, toward the
-/// nearest of 300 ends spread over the limb's reach where a valid configuration exists; then
-/// toward the limb hanging stretched along -up (a pose inside every limit table). As a last
-/// resort it hangs so, or, if `extra_check` rejects that, of the stretched poses raised sideways,
-/// forward, backward or across in 30 degree steps, the one nearest the target that passes both.
-/// Only where none of these is valid does the hanging pose come back, `rejected`.
+/// end effector is moved toward the previous valid pose until one is; failing that, for an
+/// observed target, toward the nearest of 300 ends spread over the limb's reach where a valid
+/// configuration exists; then toward the limb hanging stretched along -up (a pose inside every
+/// limit table). As a last resort it hangs so, or, if `extra_check` rejects that, of the
+/// stretched poses raised sideways, forward, backward or across in 30 degree steps, the one
+/// nearest the target that passes both, or the search over the reach. Only where none of these
+/// is valid does the hanging pose come back, `rejected`.
 LimbSolution solve_limb(const LimbProblem& problem, const LimbLimits& limits,
                         const ChainPredicate& extra_check = {}, const EndPredicate& blocked_end = {});
 
