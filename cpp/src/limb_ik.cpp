@@ -354,12 +354,13 @@ LimbSolution solve_limb(const LimbProblem& p, const LimbLimits& limits,
   // kShellEnds scans, only in frames with no way back.
   if (!moved && p.target_observed) moved = nearest_valid_on_shell(p.root, end, reach_min, reach_max, toward);
   if (!moved) moved = toward(p.root - reach_max * p.frame.up, p.root - l1 * p.frame.up);
-  if (moved) {
-    out.middle = moved->first.middle;
-    out.end = moved->second;
-    out.angles = moved->first.angles;
+  const auto moved_to = [&](const std::pair<Candidate, Vec3>& found) {
+    out.middle = found.first.middle;
+    out.end = found.second;
+    out.angles = found.first.angles;
     return out;
-  }
+  };
+  if (moved) return moved_to(*moved);
   // Last resort: the limb hangs stretched along the trunk, elevation 0, flexion 0 (inside every
   // limit table). Where the extra check rejects that: of the stretched poses raised sideways,
   // forward, backward or across in 30 degree steps, the one inside the limits that passes and
@@ -386,12 +387,7 @@ LimbSolution solve_limb(const LimbProblem& p, const LimbLimits& limits,
   // None of those is valid either (a knee crossed behind the other leg, or a torn trunk whose
   // first leg placed fills the second's way down), yet valid poses may remain elsewhere.
   if (!p.target_observed) {
-    if (const auto found = nearest_valid_on_shell(p.root, end, reach_min, reach_max, toward)) {
-      out.middle = found->first.middle;
-      out.end = found->second;
-      out.angles = found->first.angles;
-      return out;
-    }
+    if (const auto found = nearest_valid_on_shell(p.root, end, reach_min, reach_max, toward)) return moved_to(*found);
   }
   stretched(0.0, p.frame.out);
   out.rejected = true;
