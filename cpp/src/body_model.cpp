@@ -202,7 +202,7 @@ const LimbLimits& BodyModel::limits(Limb limb) const {
   return is_arm(limb) ? arm_limits : leg_limits;
 }
 
-void BodyModel::validate() const {
+void BodyModel::check_bone_lengths(const std::array<double, kBoneCount>& bone_lengths_m) {
   for (int b = 0; b < kBoneCount; ++b) {
     const double v = bone_lengths_m[b];
     if (!(v >= min_bone_length_m && v <= max_bone_length_m)) {
@@ -212,6 +212,10 @@ void BodyModel::validate() const {
                                   std::to_string(max_bone_length_m) + "]");
     }
   }
+}
+
+void BodyModel::validate() const {
+  check_bone_lengths(bone_lengths_m);
   arm_limits.validate("arm_limits");
   leg_limits.validate("leg_limits");
 }

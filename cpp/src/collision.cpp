@@ -24,6 +24,21 @@ GeometryPtr make_geometry(Args... args) {
   return g;
 }
 
+// A default shape at a new size: in place when no other model or scene holds it (while the
+// learner learns, the lengths move every frame, and the smoother sets its keyframe's for its
+// pass), else a new one, so that no copy sees its shapes change.
+template <typename Shape, typename... Args>
+void reshape(GeometryPtr& g, Args... args) {
+  if (g.use_count() != 1) {
+    g = make_geometry<Shape>(args...);
+    return;
+  }
+  // Made non-const by make_geometry, and held by this pointer alone.
+  Shape& shape = const_cast<Shape&>(static_cast<const Shape&>(*g));
+  shape = Shape(args...);
+  shape.computeLocalAABB();
+}
+
 }  // namespace
 
 const std::array<std::string, kSegmentCount>& segment_names() {
@@ -56,15 +71,10 @@ Segment limb_segment(Limb limb, int index) {
 
 void SelfCollision::Impl::resize(const std::array<double, kBoneCount>& lengths) {
   size_shapes(lengths);
-  for (int l = 0; l < kLimbCount; ++l) {
-    root_ball[l] = make_geometry<fcl::Sphered>(radius[kLimbSegments[l][0]]);
-  }
-  primitive[kHead] = make_geometry<fcl::Sphered>(radius[kHead]);
-  primitive[kPelvis] = make_geometry<fcl::Boxd>(2.0 * trunk_half_width, 2.0 * radius[kPelvis],
-                                                2.0 * pelvis_half_height);
-  for (int seg = 3; seg < kSegmentCount; ++seg) {
-    primitive[seg] = make_geometry<fcl::Capsuled>(radius[seg], length[seg]);
-  }
+  for (int l = 0; l < kLimbCount; ++l) reshape<fcl::Sphered>(root_ball[l], radius[kLimbSegments[l][0]]);
+  reshape<fcl::Sphered>(primitive[kHead], radius[kHead]);
+  reshape<fcl::Boxd>(primitive[kPelvis], 2.0 * trunk_half_width, 2.0 * radius[kPelvis], 2.0 * pelvis_half_height);
+  for (int seg = 3; seg < kSegmentCount; ++seg) reshape<fcl::Capsuled>(primitive[seg], radius[seg], length[seg]);
 }
 
 SelfCollision::SelfCollision(const SkeletonProfile& profile, const BodyModel& model,
@@ -92,9 +102,9 @@ void SelfCollision::detach() {
 
 void SelfCollision::set_bone_lengths(const std::array<double, kBoneCount>& bone_lengths_m) {
   if (bone_lengths_m == impl_->bone_lengths_m) return;
-  BodyModel check = BodyModel::from_lengths(bone_lengths_m);  // throws naming the bone
+  BodyModel::check_bone_lengths(bone_lengths_m);
   detach();
-  impl_->resize(check.bone_lengths_m);
+  impl_->resize(bone_lengths_m);
 }
 
 void SelfCollision::set_segment_mesh(Segment segment,

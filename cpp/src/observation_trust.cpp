@@ -90,16 +90,16 @@ double repair_neck(const SkeletonProfile& profile, const TrustConfig& config, Po
   }
   if (w < 1.0) {
     // The neck the shoulders put there: each shoulder less its learned offset, in a frame whose
-    // up axis the neck itself sets, so a few fixed-point steps (each moves the axis less).
-    PositionsMatrix p = observed;
+    // up axis the neck itself sets, so a few fixed-point steps (each moves the axis less), each
+    // with the neck of the step before in its place.
     Vec3 place = neck;
     for (int step = 0; step < 3 && axes; ++step) {
       place = 0.5 * ((l - *axes * left_offset) + (r - *axes * right_offset));
-      p.row(profile.neck) = place.transpose();
-      axes = hips_frame(profile, p);
+      observed.row(profile.neck) = place.transpose();
+      axes = hips_frame(profile, observed);
     }
     const Vec3 shift = (1.0 - w) * (place - neck);
-    observed.row(profile.neck) += shift.transpose();
+    observed.row(profile.neck) = (neck + shift).transpose();
     for (const int j : head_joints(profile)) {
       if (tracked[j]) observed.row(j) += shift.transpose();
     }

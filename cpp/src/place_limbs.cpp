@@ -110,13 +110,15 @@ void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& f
 
   // Self-collision (Sec. 3): the trunk and the limb roots are final from here on, so the scene
   // the IK checks against is the one of the output pose.
+  // Only `fit` moves the roots.
   std::optional<CollisionScene> scene;
   PositionsMatrix rooted;
-  if (config_.collision.enabled) {
+  if (config_.collision.enabled && placement == Placement::fit) {
     rooted = gated;
     for (const Limb limb : kLimbs) rooted.row(profile_.limb(limb).root) = chains[index_of(limb)][0].transpose();
-    scene.emplace(collision_.scene(rooted));
   }
+  const PositionsMatrix& trunk = placement == Placement::fit ? rooted : gated;
+  if (config_.collision.enabled) scene.emplace(collision_.scene(trunk));
 
   // One limb through the IK against the scene, then into it; false when it found no pose clear
   // of the limbs placed before it.
@@ -224,7 +226,7 @@ void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& f
   // second pass, and the others yield to it instead. The flags are both passes': the frame
   // stays flagged `collision`.
   if (hemmed_in) {
-    scene.emplace(collision_.scene(rooted));
+    scene.emplace(collision_.scene(trunk));
     place(*hemmed_in);
     for (const Limb limb : kPlacementOrder) {
       if (limb != *hemmed_in) place(limb);

@@ -95,7 +95,11 @@ const std::array<std::string, kLimbCount * kAnglesPerLimb>& joint_angle_names() 
 
 PoseFilter::PoseFilter(const SkeletonProfile& profile, const BodyModel& model,
                        const FilterConfig& config)
-    : profile_(profile), model_(model), config_(config), collision_(profile, model, config.collision) {
+    : profile_(profile),
+      model_(model),
+      config_(config),
+      collision_(profile, model, config.collision),
+      unit_weights_(Eigen::VectorXd::Ones(profile.joint_count())) {
   config_.validate();
   model_.validate();
   reset();
@@ -123,11 +127,8 @@ void PoseFilter::reset() {
 void PoseFilter::set_bone_lengths(const std::array<double, kBoneCount>& bone_lengths_m) {
   // filter_sequence gives the learner's lengths every frame, and they mostly stand still.
   if (bone_lengths_m == model_.bone_lengths_m) return;
-  BodyModel candidate = model_;
-  candidate.bone_lengths_m = bone_lengths_m;
-  candidate.validate();
-  collision_.set_bone_lengths(bone_lengths_m);
-  model_ = candidate;
+  collision_.set_bone_lengths(bone_lengths_m);  // checks them first, naming the bone
+  model_.bone_lengths_m = bone_lengths_m;
 }
 
 void PoseFilter::set_segment_mesh(Segment segment, const Eigen::Ref<const PositionsMatrix>& vertices_m,
@@ -356,14 +357,15 @@ PoseFilter::Keyframe PoseFilter::solve_keyframe(const Eigen::Ref<const Positions
   k.positions = gated;
   place_limbs(k.positions, k.flags, k.angles, gated, weight, config_.placement, previous);
   place_followers(k.positions, gated);
-  mark_corrected(k);
+  mark_corrected(k.input, k.positions, k.flags);
   return k;
 }
 
-void PoseFilter::mark_corrected(Keyframe& k) const {
+void PoseFilter::mark_corrected(const PositionsMatrix& input, const PositionsMatrix& positions,
+                                std::vector<std::uint16_t>& flags) const {
   for (int j = 0; j < profile_.joint_count(); ++j) {
-    if (joint_present(k.input, j) && (k.positions.row(j) - k.input.row(j)).norm() > kMovedTolerance_m) {
-      k.flags[j] |= flag_corrected;
+    if (joint_present(input, j) && (positions.row(j) - input.row(j)).norm() > kMovedTolerance_m) {
+      flags[j] |= flag_corrected;
     }
   }
 }

@@ -35,10 +35,10 @@ PoseFilter::Keyframe PoseFilter::smoothed_keyframe(long index) {
   if (!config_.smoother.enabled()) return centre;
   // The local quadratic fit through the keyframes of the span and the look-ahead (smoother.hpp).
   const long lookahead = interpolation_delay_frames(config_.interpolation);
-  std::vector<double> times;
-  std::vector<const Keyframe*> used;
-  times.reserve(keyframes_.size());
-  used.reserve(keyframes_.size());
+  std::vector<double>& times = smoother_times_;
+  std::vector<const Keyframe*>& used = smoother_keyframes_;
+  times.clear();
+  used.clear();
   for (long i = start; i < keyframe_count_ && i <= index + lookahead; ++i) {
     const Keyframe& f = keyframes_[i - start];
     if (f.t_s < centre.t_s - config_.smoother.span_s - kMovedTolerance_m) continue;
@@ -46,13 +46,14 @@ PoseFilter::Keyframe PoseFilter::smoothed_keyframe(long index) {
     used.push_back(&f);
   }
   const std::vector<double> w = local_quadratic_weights(times, centre.t_s);
-  PositionsMatrix fitted = PositionsMatrix::Zero(centre.positions.rows(), 3);
-  for (std::size_t i = 0; i < used.size(); ++i) fitted += w[i] * used[i]->positions;
+  PositionsMatrix fitted = w[0] * used[0]->positions;
+  for (std::size_t i = 1; i < used.size(); ++i) fitted += w[i] * used[i]->positions;
   // In the model's coordinates: the trunk's joints as positions, and each limb bone as its
   // direction, fitted with the same weights and laid from the fitted root with the keyframe's
   // bone length, so no fit can shorten a bone. The directions are the camera frame's: taken in
   // the trunk's own frame, the tracker's shake of the shoulders would swing the hands with it.
-  PositionsMatrix chained = fitted;
+  Keyframe out{centre.t_s, fitted, centre.angles, centre.flags, PositionsMatrix(), centre.bone_lengths_m};
+  PositionsMatrix& chained = out.positions;
   for (const Limb limb : kLimbs) {
     const LimbJoints& j = profile_.limb(limb);
     const int upper = 2 * index_of(limb);
@@ -70,18 +71,17 @@ PoseFilter::Keyframe PoseFilter::smoothed_keyframe(long index) {
   }
   // The chains go through the model again (their limits and self-collision), so the output
   // stays exactly valid.
-  Keyframe out = centre;
   for (auto& f : out.flags) f &= static_cast<std::uint16_t>(~flag_corrected);
-  out.positions = chained;
   // With the bones the keyframe was solved with: while the learner still learns, the model's
   // lengths have moved on by the look-ahead.
   const std::array<double, kBoneCount> current = model_.bone_lengths_m;
   if (current != centre.bone_lengths_m) set_bone_lengths(centre.bone_lengths_m);
-  place_limbs(out.positions, out.flags, out.angles, chained, Eigen::VectorXd::Ones(chained.rows()),
-              Placement::angles, smoothed_.empty() ? nullptr : &smoothed_.back());
+  const PositionsMatrix laid = chained;
+  place_limbs(out.positions, out.flags, out.angles, laid, unit_weights_, Placement::angles,
+              smoothed_.empty() ? nullptr : &smoothed_.back());
   if (current != centre.bone_lengths_m) set_bone_lengths(current);
   place_followers(out.positions, fitted);
-  mark_corrected(out);
+  mark_corrected(centre.input, out.positions, out.flags);
   return out;
 }
 
@@ -110,8 +110,7 @@ Pose PoseFilter::interpolated_pose(double t_s) const {
                     (nearest.flags[j] & (flag_observed | flag_held | flag_no_data | flag_corrected |
                                      flag_distrusted | flag_swap_repaired | flag_depth_repaired));
   }
-  place_limbs(pose.positions, pose.flags, pose.joint_angles_rad, spline,
-              Eigen::VectorXd::Ones(spline.rows()), Placement::paper, &k1);
+  place_limbs(pose.positions, pose.flags, pose.joint_angles_rad, spline, unit_weights_, Placement::paper, &k1);
   return pose;
 }
 

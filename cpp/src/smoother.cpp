@@ -1,6 +1,5 @@
 #include "kinfilter/smoother.hpp"
 
-#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 
@@ -13,33 +12,40 @@ std::vector<double> local_quadratic_weights(const std::vector<double>& t_s, doub
   // The kernel reaches just past the farthest sample, so that sample keeps a small weight.
   const double bandwidth = reach * (1.0 + 1e-3) + 1e-12;
   const int degree = std::min(2, n - 1);
-  // The normal equations are at most 3 x 3: matrices of fixed capacity keep them off the heap
-  // (this runs for every output keyframe).
-  using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 3>;
-  Small normal = Small::Zero(degree + 1, degree + 1);
+  // B^T K B, B's row i being (1, u_i, u_i^2), holds the kernel's moments m_k = sum_i w_i u_i^k,
+  // m_0 to m_4. Times in units of the bandwidth keep it well conditioned.
   std::vector<double> w(n);
-  std::vector<double> u(n);
+  double m[5] = {0.0, 0.0, 0.0, 0.0, 0.0};
   for (int i = 0; i < n; ++i) {
-    // Times in units of the bandwidth keep the normal equations well conditioned.
-    u[i] = (t_s[i] - t_eval_s) / bandwidth;
-    const double a = std::abs(u[i]);
+    const double u = (t_s[i] - t_eval_s) / bandwidth;
+    const double a = std::abs(u);
     const double c = 1.0 - a * a * a;
     w[i] = c * c * c;  // the tricube kernel, for now
-    // B^T K B, B's row i being (1, u_i, u_i^2).
-    double power_d = 1.0;
-    for (int d = 0; d <= degree; ++d, power_d *= u[i]) {
-      double power = power_d;
-      for (int e = 0; e <= degree; ++e, power *= u[i]) normal(d, e) += w[i] * power;
-    }
+    double power = w[i];
+    for (int k = 0; k <= 2 * degree; ++k, power *= u) m[k] += power;
   }
   // Weighted least squares: the fit's value at t_eval is its constant coefficient,
-  // e0^T (B^T K B)^-1 B^T K x, linear in the samples x.
-  const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1> row =
-      normal.ldlt().solve(Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1>::Unit(degree + 1, 0));
+  // e0^T (B^T K B)^-1 B^T K x, linear in the samples x. The first row of the inverse, r, is the
+  // first row of the adjugate over the determinant.
+  double r[3] = {0.0, 0.0, 0.0};
+  if (degree == 0) {
+    r[0] = 1.0 / m[0];
+  } else if (degree == 1) {
+    const double det = m[0] * m[2] - m[1] * m[1];
+    r[0] = m[2] / det;
+    r[1] = -m[1] / det;
+  } else {
+    const double c0 = m[2] * m[4] - m[3] * m[3];
+    const double c1 = m[2] * m[3] - m[1] * m[4];
+    const double c2 = m[1] * m[3] - m[2] * m[2];
+    const double det = m[0] * c0 + m[1] * c1 + m[2] * c2;
+    r[0] = c0 / det;
+    r[1] = c1 / det;
+    r[2] = c2 / det;
+  }
   for (int i = 0; i < n; ++i) {
-    double b_row = 0.0, power = 1.0;
-    for (int d = 0; d <= degree; ++d, power *= u[i]) b_row += power * row[d];
-    w[i] *= b_row;
+    const double u = (t_s[i] - t_eval_s) / bandwidth;
+    w[i] *= r[0] + u * (r[1] + u * r[2]);
   }
   return w;
 }

@@ -107,6 +107,8 @@ struct BodyModel {
   const LimbLimits& limits(Limb limb) const;
   /// Throws std::invalid_argument naming the field, its value and the allowed range.
   void validate() const;
+  /// validate()'s test of the lengths alone, without a model to hold them.
+  static void check_bone_lengths(const std::array<double, kBoneCount>& bone_lengths_m);
 };
 
 /// Default shoulder/elbow limits (values and sources in body_model.cpp).

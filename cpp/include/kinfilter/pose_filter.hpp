@@ -304,7 +304,8 @@ class PoseFilter {
     PositionsMatrix positions;
     std::array<double, kLimbCount * kAnglesPerLimb> angles;
     std::vector<std::uint16_t> flags;
-    /// The frame as given, for the `corrected` flag of the smoothed pose.
+    /// The frame as given, for the `corrected` flag of the smoothed pose (solved keyframes
+    /// only: the smoothed ones leave it empty).
     PositionsMatrix input;
     /// The model's bone lengths it was solved with, which the smoothed pose keeps.
     std::array<double, kBoneCount> bone_lengths_m;
@@ -327,7 +328,9 @@ class PoseFilter {
                    const PositionsMatrix& gated, const Eigen::VectorXd& weight,
                    Placement placement, const Keyframe* previous) const;
   void place_followers(PositionsMatrix& out, const PositionsMatrix& seen) const;
-  void mark_corrected(Keyframe& k) const;
+  // Flags `corrected` the joints of `positions` moved from where `input` had them.
+  void mark_corrected(const PositionsMatrix& input, const PositionsMatrix& positions,
+                      std::vector<std::uint16_t>& flags) const;
   Keyframe smoothed_keyframe(long index);
   Pose interpolated_pose(double t_s) const;
   std::vector<Pose> emit(bool final);
@@ -336,6 +339,11 @@ class PoseFilter {
   BodyModel model_;
   FilterConfig config_;
   SelfCollision collision_;
+  // Every joint's weight 1, for the placements that read none (the smoother's, interpolation's).
+  Eigen::VectorXd unit_weights_;
+  // The smoother's window (times and keyframes), kept so that each keyframe reuses the storage.
+  std::vector<double> smoother_times_;
+  std::vector<const Keyframe*> smoother_keyframes_;
 
   // Stream state; reset() clears it.
   std::deque<Keyframe> keyframes_;  // the last valid keyframes, as solved
