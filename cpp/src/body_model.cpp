@@ -81,9 +81,9 @@ double LimbLimits::max_rotation_at(double elevation_rad, double flexion_rad, boo
 
 void LimbLimits::set_max_elevation_rad(std::vector<std::pair<double, double>> nodes) {
   max_elevation_rad_ = std::move(nodes);
-  whole_meridian_planes_rad_.clear();
+  whole_meridians_.clear();
   for (const auto& [plane, elevation] : max_elevation_rad_) {
-    if (!(elevation < kPi - 1e-12)) whole_meridian_planes_rad_.push_back(plane);
+    if (!(elevation < kPi - 1e-12)) whole_meridians_.emplace_back(std::cos(plane), std::sin(plane));
   }
 }
 
@@ -109,31 +109,33 @@ double LimbLimits::max_elevation_at(double plane_rad) const {
 
 bool LimbLimits::elevation_allowed(double plane_rad, double elevation_rad) const {
   if (elevation_rad <= max_elevation_at(plane_rad)) return true;
+  if (whole_meridians_.empty()) return false;
+  const double lift = std::sin(elevation_rad);
+  return near_whole_meridian(lift * std::cos(plane_rad), lift * std::sin(plane_rad));
+}
+
+bool LimbLimits::elevation_allowed(double plane_rad, double elevation_rad, double out, double forward) const {
+  return elevation_rad <= max_elevation_at(plane_rad) || near_whole_meridian(out, forward);
+}
+
+bool LimbLimits::near_whole_meridian(double out, double forward) const {
   // The margin in elevation alone fails near the pole overhead, where the plane of elevation is
   // ill-conditioned: an arm raised overhead and tilted 23 degrees toward the other shoulder (plane
   // 122, elevation 157: KERAAL ELK's left arm, lying down) is 12 degrees from the flexion
   // meridian the table allows whole, yet 22 degrees above the table's elevation in its own plane.
-  // The distance d from the direction to the half great circle of plane q, where the direction
-  // projects onto it, is sin d = sin(elevation) |sin(plane - q)|.
-  // The sines of the margin and the elevation, once for the meridians: the IK's swivel search
-  // asks this of every candidate, and on ELK most fail the table.
-  bool sines = false;
-  double limit = 0.0, lift = 0.0;
-  for (const double plane : whole_meridian_planes_rad_) {
-    const double apart = plane_rad - plane;
-    // The cosine's sign read off the angle where it is clear by a nanoradian (the cosine is then
-    // at least 1e-9 from 0, far beyond its rounding), so the far half of the sphere costs no
-    // cosine and no sine.
-    const double a = std::abs(apart);
-    if (a > 0.5 * kPi + 1e-9 && a < 1.5 * kPi - 1e-9) continue;
-    const bool near = a < 0.5 * kPi - 1e-9 || (a > 1.5 * kPi + 1e-9 && a < 2.5 * kPi - 1e-9);
-    if (!near && !(std::cos(apart) >= 0.0)) continue;
-    if (!sines) {
+  // With h = (out, forward) = sin(elevation) (cos p, sin p), the direction's part across the
+  // meridian's plane q, sin d = sin(elevation) |sin(p - q)| = |h x (cos q, sin q)|, is its
+  // distance d on the sphere from the half great circle, where it projects onto that half
+  // (h . (cos q, sin q) >= 0; beyond the pole lies the other half's).
+  bool found_limit = false;
+  double limit = 0.0;
+  for (const auto& [c, s] : whole_meridians_) {
+    if (out * c + forward * s < 0.0) continue;
+    if (!found_limit) {
       limit = std::sin(margin_rad);
-      lift = std::sin(elevation_rad);
-      sines = true;
+      found_limit = true;
     }
-    if (lift * std::abs(std::sin(apart)) <= limit) return true;
+    if (std::abs(forward * c - out * s) <= limit) return true;
   }
   return false;
 }

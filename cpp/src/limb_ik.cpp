@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 namespace kinfilter {
@@ -11,6 +12,17 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kTiny = 1e-12;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// arc_tangent's nodes: atan(k / 8), k = 0..8. Between nodes, atan(a) = atan(c) + atan(t) with
+// t = (a - c) / (1 + a c) and |t| <= 1/16, where atan's series to t^13 / 13 leaves out less than
+// 1e-18 of t.
+constexpr int kArcNodes = 8;
+const std::array<double, kArcNodes + 1> kArcNodeAngles = [] {
+  std::array<double, kArcNodes + 1> a{};
+  for (int k = 0; k <= kArcNodes; ++k) a[k] = std::atan(static_cast<double>(k) / kArcNodes);
+  return a;
+}();
 
 Vec3 any_perpendicular(const Vec3& n) {
   const Vec3 helper = std::abs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
@@ -32,9 +44,10 @@ struct AngleSteps {
     f = frame.local(end - middle).normalized();
   }
   // atan2 forms keep full precision near 0 and pi, where acos loses half the digits.
-  double flexion() const { return std::atan2(u.cross(f).norm(), u.dot(f)); }
-  double elevation() const { return std::atan2(std::hypot(u.x(), u.z()), -u.y()); }
-  double elevation_plane() const { return std::atan2(u.z(), u.x()); }
+  double flexion() const { return arc_tangent(u.cross(f).norm(), u.dot(f)); }
+  // u is a unit vector: its components cannot overflow the sum of squares that hypot guards.
+  double elevation() const { return arc_tangent(std::sqrt(u.x() * u.x() + u.z() * u.z()), -u.y()); }
+  double elevation_plane() const { return arc_tangent(u.z(), u.x()); }
   // Axial rotation: the distal bone's direction about the proximal bone, measured from where the
   // neutral bend (forearm forward, shank backward) is carried by the shortest swing from
   // hanging (-up) to the bone's direction.
@@ -52,7 +65,7 @@ struct AngleSteps {
       reference = c > 0 ? neutral : Vec3(-neutral);
     }
     const Vec3 f_perp = f - f.dot(u) * u;
-    return std::atan2(u.dot(reference.cross(f_perp)), reference.dot(f_perp));
+    return arc_tangent(u.dot(reference.cross(f_perp)), reference.dot(f_perp));
   }
 };
 
@@ -72,7 +85,7 @@ std::optional<LimbAngles> angles_within_limits(const LimbLimits& limits, const S
   a.elevation_rad = steps.elevation();
   a.elevation_plane_rad = steps.elevation_plane();
   if (!std::isfinite(a.elevation_rad) || !std::isfinite(a.elevation_plane_rad) ||
-      !limits.elevation_allowed(a.elevation_plane_rad, a.elevation_rad)) {
+      !limits.elevation_allowed(a.elevation_plane_rad, a.elevation_rad, steps.u.x(), steps.u.z())) {
     return std::nullopt;
   }
   steps.with_distal(frame, middle, end);
@@ -178,7 +191,7 @@ class ChainSearch {
                               : Vec3::Zero(),
                           neutral}) {
       const Vec3 in_plane = v - v.dot(n) * n;
-      if (in_plane.squaredNorm() > 1e-12) return std::atan2(in_plane.dot(c.b2), in_plane.dot(c.b1));
+      if (in_plane.squaredNorm() > 1e-12) return arc_tangent(in_plane.dot(c.b2), in_plane.dot(c.b1));
     }
     return 0.0;
   }
@@ -223,6 +236,25 @@ auto nearest_valid_on_shell(const Vec3& root, const Vec3& end, double reach_min,
 }
 
 }  // namespace
+
+double arc_tangent(double y, double x) {
+  const double ax = std::abs(x), ay = std::abs(y);
+  // Zeros, infinities and NaNs keep std::atan2's conventions (signed zeros, +-pi, quadrants).
+  if (!(ax < kInf && ay < kInf) || (ax == 0.0 && ay == 0.0)) return std::atan2(y, x);
+  // The octant's ratio a in [0, 1], then its nearest node.
+  const bool steep = ay > ax;
+  const double a = steep ? ax / ay : ay / ax;
+  const int k = static_cast<int>(a * kArcNodes + 0.5);
+  const double c = static_cast<double>(k) / kArcNodes;
+  const double t = (a - c) / (1.0 + a * c);
+  const double s = t * t;
+  const double series =
+      t * (1.0 + s * (-1.0 / 3 + s * (1.0 / 5 + s * (-1.0 / 7 + s * (1.0 / 9 + s * (-1.0 / 11 + s / 13))))));
+  double angle = kArcNodeAngles[k] + series;
+  if (steep) angle = 0.5 * kPi - angle;
+  if (x < 0.0) angle = kPi - angle;
+  return std::copysign(angle, y);
+}
 
 TrunkAxes trunk_axes(const SkeletonProfile& k,
                      const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& p) {

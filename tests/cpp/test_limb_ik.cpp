@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -12,6 +13,7 @@ using namespace kinfilter;
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
 // Lengths are produced by two square roots of well-scaled numbers: 1e-9 m is far above their
 // rounding and far below anything physical.
 constexpr double kLengthTolerance_m = 1e-9;
@@ -28,6 +30,36 @@ LimbProblem right_arm(const Vec3& target, std::optional<Vec3> elbow = std::nullo
 }
 
 }  // namespace
+
+TEST(ArcTangent, AgreesWithAtan2WithinTwoUlpAndExactlyAtItsSpecialValues) {
+  std::mt19937_64 rng(15);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::uniform_int_distribution<int> exponent(-30, 30);
+  // |a - b| in units in the last place of b.
+  const auto ulps = [](double a, double b) {
+    return std::abs(a - b) / (std::nextafter(std::abs(b), kInfinity) - std::abs(b));
+  };
+  double worst = 0.0;
+  for (int i = 0; i < 1000000; ++i) {
+    // Both scales, and ratios from 1e-18 to 1e18: every octant and node of the reduction.
+    const double y = std::ldexp(unit(rng), exponent(rng));
+    const double x = std::ldexp(unit(rng), exponent(rng));
+    worst = std::max(worst, ulps(arc_tangent(y, x), std::atan2(y, x)));
+  }
+  EXPECT_LE(worst, 2.0);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const double y : {0.0, -0.0, 1.0, -1.0, kInfinity, -kInfinity}) {
+    for (const double x : {0.0, -0.0, 1.0, -1.0, kInfinity, -kInfinity}) {
+      EXPECT_EQ(arc_tangent(y, x), std::atan2(y, x)) << "y " << y << " x " << x;
+      EXPECT_EQ(std::signbit(arc_tangent(y, x)), std::signbit(std::atan2(y, x))) << "y " << y << " x " << x;
+    }
+  }
+  EXPECT_TRUE(std::isnan(arc_tangent(nan, 1.0)));
+  EXPECT_TRUE(std::isnan(arc_tangent(1.0, nan)));
+  // The ends of the range are atan2's: pi on the negative x axis, never beyond.
+  EXPECT_EQ(arc_tangent(1e-300, -1.0), std::atan2(1e-300, -1.0));
+  EXPECT_LE(arc_tangent(1e-17, -1.0), kPi);
+}
 
 TEST(LimbAngles, CardinalPosesHaveTheirTextbookAngles) {
   const SideFrame f;

@@ -72,6 +72,10 @@ struct LimbLimits {
   /// `max_elevation_at` its plane, or it lies within the margin (an angle on the sphere) of a
   /// node's whole meridian, from hanging to overhead, where a node allows elevation pi.
   bool elevation_allowed(double plane_rad, double elevation_rad) const;
+  /// The same test, given also the direction's components along the side frame's out and
+  /// forward axes (a unit direction's, whose norm is the sine of its elevation): no trigonometry,
+  /// for the IK's swivel search, which asks it of every candidate.
+  bool elevation_allowed(double plane_rad, double elevation_rad, double out, double forward) const;
   /// Largest allowed internal (or external) rotation at this elevation and flexion, margin and
   /// widening included; pi where the rotation is free.
   double max_rotation_at(double elevation_rad, double flexion_rad, bool internal) const;
@@ -79,11 +83,15 @@ struct LimbLimits {
   void validate(const char* name) const;
 
  private:
+  // elevation_allowed's test of the meridians allowed whole, for a direction whose components
+  // along the out and forward axes are `out` and `forward`.
+  bool near_whole_meridian(double out, double forward) const;
+
   std::vector<std::pair<double, double>> max_elevation_rad_;
   /// The planes of the nodes that allow elevation pi, whose whole meridian (hanging to overhead)
-  /// is allowed: derived from the nodes once, since elevation_allowed() reads them on every
-  /// direction it refuses by elevation.
-  std::vector<double> whole_meridian_planes_rad_;
+  /// is allowed, as (cos, sin): derived from the nodes once, since elevation_allowed() reads them
+  /// on every direction it refuses by elevation.
+  std::vector<std::pair<double, double>> whole_meridians_;
 };
 
 /// The model the filter enforces: bone lengths (metres) and the limits of each chain.

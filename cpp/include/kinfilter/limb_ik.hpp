@@ -54,6 +54,10 @@ struct TrunkAxes {
 /// `positions` (J, 3) of `profile`'s joints.
 TrunkAxes trunk_axes(const SkeletonProfile& profile, const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& positions);
 
+/// std::atan2(y, x) within 2 ulp (and exactly it at zeros, infinities and NaNs), in about a
+/// third of its time: the IK asks for four angles of every candidate of its swivel search.
+double arc_tangent(double y, double x);
+
 /// Joint angles of one chain, radians.
 struct LimbAngles {
   double elevation_plane_rad = 0.0;
