@@ -34,9 +34,8 @@ bool trunk_tracked(const SkeletonProfile& profile, const std::vector<bool>& trac
   return true;
 }
 
-// The joints that go with the head when the neck is moved: the head, those the profile's bones
-// hang from it (the face) and those between the neck and the head (Kinect v2's Neck), so the
-// repaired head keeps its own joints with it.
+}  // namespace
+
 std::vector<int> head_joints(const SkeletonProfile& profile) {
   const int joints = profile.joint_count();
   std::vector<int> parent(joints, -1);
@@ -59,11 +58,9 @@ std::vector<int> head_joints(const SkeletonProfile& profile) {
   return out;
 }
 
-}  // namespace
-
-double repair_neck(const SkeletonProfile& profile, const TrustConfig& config, PositionsMatrix& observed,
-                   const std::vector<bool>& tracked, const std::array<ClavicleReference, 2>& clavicles,
-                   GirdleReference& girdle) {
+double repair_neck(const SkeletonProfile& profile, const TrustConfig& config, const std::vector<int>& head,
+                   PositionsMatrix& observed, const std::vector<bool>& tracked,
+                   const std::array<ClavicleReference, 2>& clavicles, GirdleReference& girdle) {
   const int left = profile.limb(Limb::arm_left).root;
   const int right = profile.limb(Limb::arm_right).root;
   if (!config.enabled || !trunk_tracked(profile, tracked) || !tracked[left] || !tracked[right]) return 1.0;
@@ -100,7 +97,7 @@ double repair_neck(const SkeletonProfile& profile, const TrustConfig& config, Po
     }
     const Vec3 shift = (1.0 - w) * (place - neck);
     observed.row(profile.neck) = (neck + shift).transpose();
-    for (const int j : head_joints(profile)) {
+    for (const int j : head) {
       if (tracked[j]) observed.row(j) += shift.transpose();
     }
   }

@@ -99,7 +99,8 @@ PoseFilter::PoseFilter(const SkeletonProfile& profile, const BodyModel& model,
       model_(model),
       config_(config),
       collision_(profile, model, config.collision),
-      unit_weights_(Eigen::VectorXd::Ones(profile.joint_count())) {
+      unit_weights_(Eigen::VectorXd::Ones(profile.joint_count())),
+      head_joints_(head_joints(profile)) {
   config_.validate();
   model_.validate();
   reset();
@@ -249,7 +250,7 @@ PoseFilter::Keyframe PoseFilter::solve_keyframe(const Eigen::Ref<const Positions
   }
 
   // A neck the tracker threw aside goes back between the shoulders before they are judged by it.
-  const double neck_trust = repair_neck(profile_, config_.trust, positions, tracked, clavicles_, girdle_);
+  const double neck_trust = repair_neck(profile_, config_.trust, head_joints_, positions, tracked, clavicles_, girdle_);
   if (tracked[profile_.neck] && confidence[profile_.neck] * neck_trust < config_.confidence_threshold) {
     k.flags[profile_.neck] |= flag_distrusted;
     if (tracked[profile_.head]) k.flags[profile_.head] |= flag_distrusted;

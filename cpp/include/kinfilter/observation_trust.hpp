@@ -116,9 +116,15 @@ struct GirdleReference {
 /// places) by the same step, with the joints the profile's bones hang from it (the face) or
 /// put between it and the neck. Needs the trunk (neck, pelvis, hips) and both shoulders `tracked`,
 /// the hips apart and both clavicles learned; returns 1 where untested. Updates `girdle`.
-double repair_neck(const SkeletonProfile& profile, const TrustConfig& config, PositionsMatrix& observed,
-                   const std::vector<bool>& tracked, const std::array<ClavicleReference, 2>& clavicles,
-                   GirdleReference& girdle);
+/// `head` is head_joints(profile), which the caller derives once.
+double repair_neck(const SkeletonProfile& profile, const TrustConfig& config, const std::vector<int>& head,
+                   PositionsMatrix& observed, const std::vector<bool>& tracked,
+                   const std::array<ClavicleReference, 2>& clavicles, GirdleReference& girdle);
+
+/// The joints that go with the head when repair_neck moves the neck: the head, those the
+/// profile's bones hang from it (the face) and those between the neck and the head (Kinect v2's
+/// Neck), so the repaired head keeps its own joints with it.
+std::vector<int> head_joints(const SkeletonProfile& profile);
 
 /// The clavicle test: the tracker loses a shoulder against the head or the trunk (KERAAL ELK's
 /// lying performer, CTK's raised arm) with the rest of the trunk right, and the arm's frames,

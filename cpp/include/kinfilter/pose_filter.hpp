@@ -341,6 +341,8 @@ class PoseFilter {
   SelfCollision collision_;
   // Every joint's weight 1, for the placements that read none (the smoother's, interpolation's).
   Eigen::VectorXd unit_weights_;
+  // The joints the neck test moves with the head (head_joints).
+  std::vector<int> head_joints_;
   // The smoother's window (times and keyframes), kept so that each keyframe reuses the storage.
   std::vector<double> smoother_times_;
   std::vector<const Keyframe*> smoother_keyframes_;
