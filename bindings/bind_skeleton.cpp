@@ -90,7 +90,8 @@ void bind_skeleton(py::module_& m) {
       .def_readonly("margin_rad", &LimbLimits::margin_rad)
       .def("max_elevation_at", &LimbLimits::max_elevation_at, py::arg("plane_rad"),
            "Largest allowed elevation (rad, margin included) in a plane of elevation (rad).")
-      .def("elevation_allowed", &LimbLimits::elevation_allowed, py::arg("plane_rad"), py::arg("elevation_rad"),
+      .def("elevation_allowed", py::overload_cast<double, double>(&LimbLimits::elevation_allowed, py::const_),
+           py::arg("plane_rad"), py::arg("elevation_rad"),
            "True when a direction (plane of elevation, elevation; rad) is allowed: at most\n"
            "max_elevation_at its plane, or within the margin on the sphere of a meridian allowed whole.")
       .def("max_rotation_at", &LimbLimits::max_rotation_at, py::arg("elevation_rad"),

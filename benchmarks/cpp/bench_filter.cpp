@@ -191,7 +191,7 @@ void depth_check_pose(benchmark::State& state) {
   const SkeletonProfile& k = profile("kinect_v2");
   const SelfCollision shapes(k, BodyModel::from_height(1.70), CollisionConfig{});
   const DepthFrame depth = near_wall();
-  const std::vector<bool> usable(25, true);
+  const JointMask usable(25, 1);
   std::size_t i = 0;
   for (auto _ : state) {
     PositionsMatrix p = frames[i];

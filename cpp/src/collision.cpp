@@ -24,6 +24,14 @@ GeometryPtr make_geometry(Args... args) {
   return g;
 }
 
+// The sizes of the default shapes, as their constructors take them.
+void set_size(fcl::Sphered& sphere, double radius) { sphere.radius = radius; }
+void set_size(fcl::Capsuled& capsule, double radius, double length) {
+  capsule.radius = radius;
+  capsule.lz = length;
+}
+void set_size(fcl::Boxd& box, double x, double y, double z) { box.side = fcl::Vector3d(x, y, z); }
+
 // A default shape at a new size: in place when no other model or scene holds it (while the
 // learner learns, the lengths move every frame, and the smoother sets its keyframe's for its
 // pass), else a new one, so that no copy sees its shapes change.
@@ -35,7 +43,7 @@ void reshape(GeometryPtr& g, Args... args) {
   }
   // Made non-const by make_geometry, and held by this pointer alone.
   Shape& shape = const_cast<Shape&>(static_cast<const Shape&>(*g));
-  shape = Shape(args...);
+  set_size(shape, args...);
   shape.computeLocalAABB();
 }
 

@@ -147,6 +147,26 @@ struct CollisionScene::Impl {
   std::array<std::optional<Placed>, kLimbCount> root_balls;
   // The model's pairs, less those this pose makes unsatisfiable (drop_pairs_no_pose_frees).
   std::array<std::array<bool, kSegmentCount>, kSegmentCount> checked{};
+  // One segment of a chain as limb_collides tests it: a default capsule's axis (its direction z)
+  // and exact bounding box, since its axis and radius are all the tests need but against a mesh
+  // (the placement FCL would want is made only then).
+  struct LimbPart {
+    int segment;
+    Swept capsule;
+    Vec3 z;
+    Vec3 lo, hi;
+    std::optional<Placed> mesh;
+  };
+  // limb_collides' parts of the chain it tested last, and that chain when it was clear: place_limb
+  // takes the parts when it places that chain (the IK's answer is mostly the last candidate it
+  // tested).
+  struct Chain {
+    Limb limb;
+    Vec3 root, middle, end;
+  };
+  mutable std::array<LimbPart, 3> parts;
+  mutable int part_count = 0;
+  mutable std::optional<Chain> last_clear;
   mutable CollisionStats stats;
   // limb_collides' memory, per limb: the part (its index in the chain, + 1) and the shape (a
   // segment, or kSegmentCount + the limb of a root ball, + 1) that met last; zeros for none.
@@ -160,8 +180,6 @@ struct CollisionScene::Impl {
   // Where one segment of a limb chain starts and points (the hand continues the forearm from
   // the wrist).
   Axis limb_axis(int segment, const Vec3& root, const Vec3& middle, const Vec3& end) const;
-  // A segment of a limb chain with its default capsule (no mesh), as the exact tests read it.
-  Swept limb_capsule(int segment, const Vec3& root, const Vec3& middle, const Vec3& end) const;
   // A limb segment's frame (a mesh's, and its default capsule's before centring).
   Transform limb_frame(int segment, const Vec3& from, const Vec3& z) const;
   // The world placement of one segment of a limb chain. A default capsule's box is its exact

@@ -66,12 +66,6 @@ CollisionScene::Impl::Axis CollisionScene::Impl::limb_axis(int segment, const Ve
   return {from, unit_or(along, -trunk.up)};
 }
 
-Swept CollisionScene::Impl::limb_capsule(int segment, const Vec3& root, const Vec3& middle,
-                                         const Vec3& end) const {
-  const Axis a = limb_axis(segment, root, middle, end);
-  return {a.from, a.from + model->length[segment] * a.z, model->radius[segment]};
-}
-
 fcl::Transform3d CollisionScene::Impl::limb_frame(int segment, const Vec3& from, const Vec3& z) const {
   const Vec3& right = is_arm(*limb_of(segment)) ? trunk.chest_right : trunk.hips_right;
   return segment_frame(from, z, right, trunk.fwd);
@@ -102,18 +96,47 @@ fcl::Transform3d CollisionScene::Impl::frame_of(const Placed& p) const {
 
 void CollisionScene::place_limb(Limb limb, const Vec3& root, const Vec3& middle, const Vec3& end) {
   Impl& s = *impl_;
-  for (const int seg : kLimbSegments[index_of(limb)]) {
-    if (seg >= 0) s.segments[seg] = s.limb_segment(seg, root, middle, end);
+  const auto& clear = s.last_clear;
+  if (clear && clear->limb == limb && clear->root == root && clear->middle == middle && clear->end == end) {
+    // The parts limb_collides made of this chain: the placements limb_segment would make.
+    for (int i = 0; i < s.part_count; ++i) {
+      const Impl::LimbPart& part = s.parts[i];
+      if (part.mesh) {
+        s.segments[part.segment] = part.mesh;
+        continue;
+      }
+      Placed p;
+      p.geometry = s.model->primitive[part.segment].get();
+      p.axis_from = part.capsule.from;
+      p.axis_to = part.capsule.to;
+      p.axis_z = part.z;
+      p.radius = part.capsule.radius;
+      p.capsule_segment = part.segment;
+      p.lo = part.lo;
+      p.hi = part.hi;
+      s.segments[part.segment] = p;
+    }
+  } else {
+    for (const int seg : kLimbSegments[index_of(limb)]) {
+      if (seg >= 0) s.segments[seg] = s.limb_segment(seg, root, middle, end);
+    }
   }
+  s.last_clear.reset();
   s.root_balls[index_of(limb)].reset();
 }
 
 CollisionScene SelfCollision::scene(const PositionsMatrix& positions) const {
   // Default-initialised, not value-initialised: every member has its initialiser, and zeroing
-  // the whole scene first (some 4 kB, twice a frame) is wasted.
-  std::unique_ptr<CollisionScene::Impl> s(new CollisionScene::Impl);
+  // the whole scene first (some kB) is wasted.
+  CollisionScene out(std::unique_ptr<CollisionScene::Impl>(new CollisionScene::Impl));
+  scene(positions, out);
+  return out;
+}
+
+void SelfCollision::scene(const PositionsMatrix& positions, CollisionScene& reuse) const {
+  CollisionScene::Impl* s = reuse.impl_.get();
   const Impl& m = *impl_;
-  s->model = impl_;
+  if (s->model != impl_) s->model = impl_;
   s->checked = m.checked;
   s->trunk = trunk_frame(m.profile, positions);
   const TrunkFrame& t = s->trunk;
@@ -125,8 +148,12 @@ CollisionScene SelfCollision::scene(const PositionsMatrix& positions) const {
     s->segments[kTorso] = P::place(m.mesh[kTorso].get(), torso);
   } else {
     const double height = (t.neck - t.pelvis).norm();
-    s->torso_box = std::make_unique<fcl::Boxd>(2.0 * m.trunk_half_width, 2.0 * m.radius[kTorso],
-                                                std::max(height, 1e-6));
+    const fcl::Vector3d side(2.0 * m.trunk_half_width, 2.0 * m.radius[kTorso], std::max(height, 1e-6));
+    if (s->torso_box) {
+      s->torso_box->side = side;
+    } else {
+      s->torso_box = std::make_unique<fcl::Boxd>(side);
+    }
     s->torso_box->computeLocalAABB();
     fcl::Transform3d tf = torso;
     tf.translation() += 0.5 * height * t.up;
@@ -135,6 +162,7 @@ CollisionScene SelfCollision::scene(const PositionsMatrix& positions) const {
   const fcl::Transform3d pelvis = segment_frame(t.hips_center, t.up, t.hips_right, t.pelvis_fwd);
   s->segments[kPelvis] =
       P::place(m.mesh[kPelvis] ? m.mesh[kPelvis].get() : m.primitive[kPelvis].get(), pelvis);
+  for (int seg = kPelvis + 1; seg < kSegmentCount; ++seg) s->segments[seg].reset();
   for (const Limb limb : kLimbs) {
     fcl::Transform3d tf = fcl::Transform3d::Identity();
     tf.translation() = positions.row(m.profile.limb(limb).root).transpose();
@@ -142,7 +170,9 @@ CollisionScene SelfCollision::scene(const PositionsMatrix& positions) const {
   }
   s->drop_pairs_no_pose_frees(positions);
   s->stats = CollisionStats{};
-  return CollisionScene(std::move(s));
+  s->last_hit = {};
+  s->part_count = 0;
+  s->last_clear.reset();
 }
 
 }  // namespace kinfilter

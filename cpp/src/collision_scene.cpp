@@ -158,16 +158,11 @@ const CollisionStats& CollisionScene::stats() const { return impl_->stats; }
 bool CollisionScene::limb_collides(Limb limb, const Vec3& root, const Vec3& middle,
                                    const Vec3& end) const {
   const Impl& s = *impl_;
-  // Each segment's bounding box: a default capsule's exact one, since its axis and radius are
-  // all the tests need but against a mesh (the placement FCL would want is made only then).
-  struct Part {
-    int segment;
-    Swept capsule;
-    Vec3 lo, hi;
-    std::optional<Placed> mesh;
-  };
-  std::array<Part, 3> parts;
-  int count = 0;
+  using Part = Impl::LimbPart;
+  std::array<Part, 3>& parts = s.parts;
+  int& count = s.part_count;
+  count = 0;
+  s.last_clear.reset();
   // The box around them all: a shape that misses it meets no segment of the chain, so most
   // shapes cost one box test for the whole chain instead of one per segment.
   Vec3 chain_lo = Vec3::Constant(std::numeric_limits<double>::infinity());
@@ -181,7 +176,10 @@ bool CollisionScene::limb_collides(Limb limb, const Vec3& root, const Vec3& midd
       part.lo = part.mesh->lo;
       part.hi = part.mesh->hi;
     } else {
-      part.capsule = s.limb_capsule(seg, root, middle, end);
+      part.mesh.reset();  // the scratch part may hold another chain's
+      const Impl::Axis axis = s.limb_axis(seg, root, middle, end);
+      part.capsule = {axis.from, axis.from + s.model->length[seg] * axis.z, s.model->radius[seg]};
+      part.z = axis.z;
       part.lo = part.capsule.from.cwiseMin(part.capsule.to).array() - part.capsule.radius;
       part.hi = part.capsule.from.cwiseMax(part.capsule.to).array() + part.capsule.radius;
     }
@@ -235,6 +233,7 @@ bool CollisionScene::limb_collides(Limb limb, const Vec3& root, const Vec3& midd
     const int l = index_of(other);
     if (s.root_balls[l] && other != limb && against(kSegmentCount + l)) return true;
   }
+  s.last_clear = Impl::Chain{limb, root, middle, end};
   return false;
 }
 

@@ -36,6 +36,7 @@ void SelfCollision::Impl::size_shapes(const std::array<double, kBoneCount>& leng
   }
 }
 
+const std::array<double, kBoneCount>& SelfCollision::bone_lengths_m() const { return impl_->bone_lengths_m; }
 double SelfCollision::height_m() const { return impl_->height_m; }
 double SelfCollision::radius_m(Segment segment) const { return impl_->radius[static_cast<int>(segment)]; }
 

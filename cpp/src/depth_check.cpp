@@ -109,11 +109,11 @@ std::optional<double> depth_check_radius_m(const SkeletonProfile& profile, const
   return std::nullopt;
 }
 
-std::vector<bool> depth_check(const SkeletonProfile& profile, const SelfCollision& shapes,
+JointMask depth_check(const SkeletonProfile& profile, const SelfCollision& shapes,
                               const DepthFrame& depth, PositionsMatrix& observed,
-                              const std::vector<bool>& usable) {
+                              const JointMask& usable) {
   const DepthIntrinsics& k = depth.intrinsics;
-  std::vector<bool> moved(profile.joint_count(), false);
+  JointMask moved(profile.joint_count(), 0);
   for (int j = 0; j < profile.joint_count(); ++j) {
     if (!usable[j]) continue;
     const std::optional<double> radius_m = depth_check_radius_m(profile, shapes, j);

@@ -25,7 +25,7 @@ constexpr double kStandingAlignment = 0.9;
 // The head's height over the floor under a standing performer, divided by the eye height ratio;
 // NaN unless the torso, the head, a standing leg and a floor point are confident.
 double estimated_floor_height(const SkeletonProfile& profile, const Eigen::Ref<const PositionsMatrix>& p,
-                              Eigen::Index first, const std::vector<bool>& confident) {
+                              Eigen::Index first, const JointMask& confident) {
   const auto at = [&](int j) -> Eigen::Vector3d { return p.row(first + j).transpose(); };
   if (!confident[profile.pelvis] || !confident[profile.neck] || !confident[profile.head]) return kNaN;
   Eigen::Vector3d up = at(profile.neck) - at(profile.pelvis);
@@ -91,7 +91,7 @@ Eigen::VectorXd add_height_estimates(
                                 " rows, one per frame, got " + std::to_string(bone_lengths.rows()));
   }
   Eigen::VectorXd heights(frames);
-  std::vector<bool> confident(static_cast<std::size_t>(joints));
+  JointMask confident(static_cast<std::size_t>(joints));
   for (Eigen::Index t = 0; t < frames; ++t) {
     const Eigen::Index first = t * joints;
     for (int j = 0; j < joints; ++j) {

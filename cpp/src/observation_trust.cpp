@@ -26,7 +26,7 @@ std::optional<Eigen::Matrix3d> hips_frame(const SkeletonProfile& profile, const 
   return axes;
 }
 
-bool trunk_tracked(const SkeletonProfile& profile, const std::vector<bool>& tracked) {
+bool trunk_tracked(const SkeletonProfile& profile, const JointMask& tracked) {
   for (const int j : {profile.neck, profile.pelvis, profile.limb(Limb::leg_left).root,
                       profile.limb(Limb::leg_right).root}) {
     if (!tracked[j]) return false;
@@ -59,7 +59,7 @@ std::vector<int> head_joints(const SkeletonProfile& profile) {
 }
 
 double repair_neck(const SkeletonProfile& profile, const TrustConfig& config, const std::vector<int>& head,
-                   PositionsMatrix& observed, const std::vector<bool>& tracked,
+                   PositionsMatrix& observed, const JointMask& tracked,
                    const std::array<ClavicleReference, 2>& clavicles, GirdleReference& girdle) {
   const int left = profile.limb(Limb::arm_left).root;
   const int right = profile.limb(Limb::arm_right).root;
@@ -111,7 +111,7 @@ double repair_neck(const SkeletonProfile& profile, const TrustConfig& config, co
 }
 
 std::array<double, 2> repair_shoulders(const SkeletonProfile& profile, const TrustConfig& config,
-                                       PositionsMatrix& observed, const std::vector<bool>& tracked,
+                                       PositionsMatrix& observed, const JointMask& tracked,
                                        std::array<ClavicleReference, 2>& references) {
   std::array<double, 2> trust{1.0, 1.0};
   if (!config.enabled || !trunk_tracked(profile, tracked)) return trust;
@@ -161,7 +161,7 @@ std::vector<int> side_swap(const SkeletonProfile& profile, Limb left_limb, Limb 
 }
 
 bool sides_swapped(const SkeletonProfile& profile, Limb left_limb, Limb right_limb,
-                   const PositionsMatrix& observed, const std::vector<bool>& usable,
+                   const PositionsMatrix& observed, const JointMask& usable,
                    const PositionsMatrix& previous, double margin_m) {
   const LimbJoints& a = profile.limb(left_limb);
   const LimbJoints& b = profile.limb(right_limb);
@@ -174,10 +174,10 @@ bool sides_swapped(const SkeletonProfile& profile, Limb left_limb, Limb right_li
   return exchanged + margin_m < kept;
 }
 
-std::vector<bool> repair_side_swaps(const SkeletonProfile& profile, const TrustConfig& config,
+JointMask repair_side_swaps(const SkeletonProfile& profile, const TrustConfig& config,
                                     const PositionsMatrix& previous, PositionsMatrix& observed,
-                                    Eigen::VectorXd& confidence, std::vector<bool>& usable) {
-  std::vector<bool> swapped(profile.joint_count(), false);
+                                    Eigen::VectorXd& confidence, JointMask& usable) {
+  JointMask swapped(profile.joint_count(), 0);
   // Each left limb with its right: the arms, then the legs.
   for (const Limb left : {Limb::arm_left, Limb::leg_left}) {
     const Limb right = opposite(left);
@@ -185,7 +185,7 @@ std::vector<bool> repair_side_swaps(const SkeletonProfile& profile, const TrustC
     const std::vector<int> swap = side_swap(profile, left, right);
     const PositionsMatrix seen = observed;
     const Eigen::VectorXd seen_confidence = confidence;
-    const std::vector<bool> seen_usable = usable;
+    const JointMask seen_usable = usable;
     for (int j = 0; j < profile.joint_count(); ++j) {
       if (swap[j] == j) continue;
       observed.row(j) = seen.row(swap[j]);
@@ -199,7 +199,7 @@ std::vector<bool> repair_side_swaps(const SkeletonProfile& profile, const TrustC
 
 std::vector<double> observation_trust(const SkeletonProfile& profile, const BodyModel& model,
                                       const TrustConfig& config, const PositionsMatrix& observed,
-                                      const std::vector<bool>& usable, const SideFrame* frames,
+                                      const JointMask& usable, const SideFrame* frames,
                                       const std::vector<std::optional<Vec3>>& previous_from_root,
                                       const Vec3& root, double dt_s) {
   std::vector<double> trust(profile.joint_count(), 1.0);

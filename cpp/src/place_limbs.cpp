@@ -35,7 +35,8 @@ PoseFilter::Frames PoseFilter::side_frames(const PositionsMatrix& p) const {
 void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& flags,
                              std::array<double, kLimbCount * kAnglesPerLimb>& angles,
                              const PositionsMatrix& gated, const Eigen::VectorXd& weight,
-                             Placement placement, const Keyframe* previous) const {
+                             const SelfCollision& body, Placement placement, const Keyframe* previous) const {
+  const std::array<double, kBoneCount>& lengths = body.bone_lengths_m();
   const Frames frames = side_frames(gated);
   std::array<std::array<Vec3, 3>, kLimbCount> chains;
   std::array<bool, kLimbCount> beyond_reach{};
@@ -46,8 +47,8 @@ void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& f
   for (const Limb limb : kLimbs) {
     const int l = index_of(limb);
     const LimbJoints& j = profile_.limb(limb);
-    const double l1 = model_.bone_lengths_m[2 * l];
-    const double l2 = model_.bone_lengths_m[2 * l + 1];
+    const double l1 = lengths[2 * l];
+    const double l2 = lengths[2 * l + 1];
     auto& x = chains[l];
     x = {gated.row(j.root).transpose(), gated.row(j.middle).transpose(),
          gated.row(j.end).transpose()};
@@ -89,7 +90,7 @@ void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& f
       const Vec3 d = x[bone + 1] - x[bone];
       const double n = d.norm();
       if (n < 1e-12) return;
-      const Vec3 correction = (n - model_.bone_lengths_m[2 * l + bone]) / n * d;
+      const Vec3 correction = (n - lengths[2 * l + bone]) / n * d;
       x[bone] += shares[l][bone][0] * correction;
       x[bone + 1] -= shares[l][bone][1] * correction;
     };
@@ -111,22 +112,22 @@ void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& f
   // Self-collision (Sec. 3): the trunk and the limb roots are final from here on, so the scene
   // the IK checks against is the one of the output pose.
   // Only `fit` moves the roots.
-  std::optional<CollisionScene> scene;
+  CollisionScene* scene = nullptr;
   PositionsMatrix rooted;
   if (config_.collision.enabled && placement == Placement::fit) {
     rooted = gated;
     for (const Limb limb : kLimbs) rooted.row(profile_.limb(limb).root) = chains[index_of(limb)][0].transpose();
   }
   const PositionsMatrix& trunk = placement == Placement::fit ? rooted : gated;
-  if (config_.collision.enabled) scene.emplace(collision_.scene(trunk));
+  if (config_.collision.enabled) scene = &scene_storage_.make(body, trunk);
 
   // One limb through the IK against the scene, then into it; false when it found no pose clear
   // of the limbs placed before it.
   const auto place = [&](Limb limb) {
     const int l = index_of(limb);
     const LimbJoints& j = profile_.limb(limb);
-    const double l1 = model_.bone_lengths_m[2 * l];
-    const double l2 = model_.bone_lengths_m[2 * l + 1];
+    const double l1 = lengths[2 * l];
+    const double l2 = lengths[2 * l + 1];
     const auto& x = chains[l];
     const auto write = [&](const Vec3& middle, const Vec3& end, const LimbAngles& a) {
       out.row(j.root) = x[0].transpose();
@@ -171,7 +172,7 @@ void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& f
       Limb limb;
       double distal_length_m;
       bool collided;
-    } check{scene ? &*scene : nullptr, limb, l2, false};
+    } check{scene, limb, l2, false};
     bool& collided = check.collided;
     ChainPredicate collision_free;
     EndPredicate blocked_end;
@@ -226,7 +227,7 @@ void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& f
   // second pass, and the others yield to it instead. The flags are both passes': the frame
   // stays flagged `collision`.
   if (hemmed_in) {
-    scene.emplace(collision_.scene(trunk));
+    scene = &scene_storage_.make(body, trunk);
     place(*hemmed_in);
     for (const Limb limb : kPlacementOrder) {
       if (limb != *hemmed_in) place(limb);

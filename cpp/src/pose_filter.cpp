@@ -99,6 +99,7 @@ PoseFilter::PoseFilter(const SkeletonProfile& profile, const BodyModel& model,
       model_(model),
       config_(config),
       collision_(profile, model, config.collision),
+      smoothing_collision_(collision_),
       unit_weights_(Eigen::VectorXd::Ones(profile.joint_count())),
       head_joints_(head_joints(profile)) {
   config_.validate();
@@ -135,6 +136,7 @@ void PoseFilter::set_bone_lengths(const std::array<double, kBoneCount>& bone_len
 void PoseFilter::set_segment_mesh(Segment segment, const Eigen::Ref<const PositionsMatrix>& vertices_m,
                                   const Eigen::Ref<const TrianglesMatrix>& triangles) {
   collision_.set_segment_mesh(segment, vertices_m, triangles);
+  smoothing_collision_ = collision_;  // the meshes; its lengths follow at the next smoothed keyframe
 }
 
 void PoseFilter::check_frame(const Eigen::Ref<const PositionsMatrix>& positions,
@@ -208,12 +210,12 @@ PoseFilter::Keyframe PoseFilter::solve_keyframe(const Eigen::Ref<const Positions
   k.bone_lengths_m = model_.bone_lengths_m;
   PositionsMatrix positions = given;
   ConfidenceVector confidence = given_confidence;
-  std::vector<bool> usable(joints);
+  JointMask usable(joints);
   for (int j = 0; j < joints; ++j) usable[j] = joint_present(positions, j);
 
   // A left/right swap of the tracker's is undone before anything reads the observation.
   if (config_.trust.enabled && previous) {
-    const std::vector<bool> swapped = repair_side_swaps(profile_, config_.trust, previous->positions,
+    const JointMask swapped = repair_side_swaps(profile_, config_.trust, previous->positions,
                                                         positions, confidence, usable);
     for (int j = 0; j < joints; ++j) {
       if (swapped[j]) k.flags[j] |= flag_swap_repaired;
@@ -223,7 +225,7 @@ PoseFilter::Keyframe PoseFilter::solve_keyframe(const Eigen::Ref<const Positions
   // A joint in front of the surface the camera saw goes back along its ray before the model's
   // tests and Eq. (1) read it (after the swap repair: a repaired side is checked where it now is).
   if (depth) {
-    const std::vector<bool> moved = depth_check(profile_, collision_, *depth, positions, usable);
+    const JointMask moved = depth_check(profile_, collision_, *depth, positions, usable);
     for (int j = 0; j < joints; ++j) {
       if (moved[j]) k.flags[j] |= flag_depth_repaired;
     }
@@ -231,7 +233,7 @@ PoseFilter::Keyframe PoseFilter::solve_keyframe(const Eigen::Ref<const Positions
 
   // The torso root O: positions are taken relative to it (Sec. 3). The model's tests do not
   // judge the trunk, so the tracker's confidence alone decides here.
-  std::vector<bool> tracked(joints);
+  JointMask tracked(joints);
   for (int j = 0; j < joints; ++j) tracked[j] = usable[j] && confidence[j] >= config_.confidence_threshold;
   Vec3 root = Vec3::Zero();
   if (tracked[profile_.pelvis]) {
@@ -283,7 +285,7 @@ PoseFilter::Keyframe PoseFilter::solve_keyframe(const Eigen::Ref<const Positions
     trust = observation_trust(profile_, model_, config_.trust, positions, usable,
                               frames ? frames->side : nullptr, previous_from_root, root, dt_s);
   }
-  std::vector<bool> confident(joints);
+  JointMask confident(joints);
   Eigen::VectorXd weight(joints);
   for (int j = 0; j < joints; ++j) {
     const double c = confidence[j] * trust[j];
@@ -310,7 +312,7 @@ PoseFilter::Keyframe PoseFilter::solve_keyframe(const Eigen::Ref<const Positions
     return predict_from_root(stand_in_start_[j], t_s, config_.stand_in.decay_s);
   };
 
-  std::vector<bool> is_end(joints, false);
+  JointMask is_end(joints, 0);
   for (const auto& limb : profile_.limbs) is_end[limb.end] = true;
 
   // Eq. (1): below the threshold a stand-in takes the joint's place, relative to the torso root:
@@ -356,7 +358,7 @@ PoseFilter::Keyframe PoseFilter::solve_keyframe(const Eigen::Ref<const Positions
   }
 
   k.positions = gated;
-  place_limbs(k.positions, k.flags, k.angles, gated, weight, config_.placement, previous);
+  place_limbs(k.positions, k.flags, k.angles, gated, weight, collision_, config_.placement, previous);
   place_followers(k.positions, gated);
   mark_corrected(k.input, k.positions, k.flags);
   return k;

@@ -74,12 +74,10 @@ PoseFilter::Keyframe PoseFilter::smoothed_keyframe(long index) {
   for (auto& f : out.flags) f &= static_cast<std::uint16_t>(~flag_corrected);
   // With the bones the keyframe was solved with: while the learner still learns, the model's
   // lengths have moved on by the look-ahead.
-  const std::array<double, kBoneCount> current = model_.bone_lengths_m;
-  if (current != centre.bone_lengths_m) set_bone_lengths(centre.bone_lengths_m);
+  smoothing_collision_.set_bone_lengths(centre.bone_lengths_m);
   const PositionsMatrix laid = chained;
-  place_limbs(out.positions, out.flags, out.angles, laid, unit_weights_, Placement::angles,
+  place_limbs(out.positions, out.flags, out.angles, laid, unit_weights_, smoothing_collision_, Placement::angles,
               smoothed_.empty() ? nullptr : &smoothed_.back());
-  if (current != centre.bone_lengths_m) set_bone_lengths(current);
   place_followers(out.positions, fitted);
   mark_corrected(centre.input, out.positions, out.flags);
   return out;
@@ -110,7 +108,8 @@ Pose PoseFilter::interpolated_pose(double t_s) const {
                     (nearest.flags[j] & (flag_observed | flag_held | flag_no_data | flag_corrected |
                                      flag_distrusted | flag_swap_repaired | flag_depth_repaired));
   }
-  place_limbs(pose.positions, pose.flags, pose.joint_angles_rad, spline, unit_weights_, Placement::paper, &k1);
+  place_limbs(pose.positions, pose.flags, pose.joint_angles_rad, spline, unit_weights_, collision_, Placement::paper,
+              &k1);
   return pose;
 }
 
@@ -213,6 +212,7 @@ Trajectory PoseFilter::filter_sequence(
   const long frames = positions.rows() / joints;
   PoseFilter run(profile_, model_, config_);
   run.collision_ = collision_;  // the user's meshes
+  run.smoothing_collision_ = smoothing_collision_;
   std::vector<Pose> poses;
   poses.reserve(config_.output_rate_hz > 0.0 ? 0 : frames);
   const ConfidenceVector all_tracked = ConfidenceVector::Ones(joints);

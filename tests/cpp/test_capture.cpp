@@ -281,11 +281,11 @@ TEST(Capture, ALiveFramesDepthMovesAJointInFrontOfItAlongOpenNI2sRay) {
   const kinfilter::SkeletonProfile& openni = kinfilter::profile("openni");
   const kinfilter::SelfCollision shapes(openni, kinfilter::BodyModel::from_height(1.7), kinfilter::CollisionConfig{});
   kinfilter::PositionsMatrix pose = kinfilter::PositionsMatrix::Zero(openni.joint_count(), 3);
-  std::vector<bool> usable(openni.joint_count(), false);
+  kinfilter::JointMask usable(openni.joint_count(), 0);
   usable[openni.head] = true;
   const double surface_m = expected_depth(16, 12, frame->index) * 1e-3;
   pose.row(openni.head) = capture.depth_to_world_m(16.0, 12.0, surface_m - 0.3).transpose();
-  const std::vector<bool> moved = kinfilter::depth_check(openni, shapes, depth, pose, usable);
+  const kinfilter::JointMask moved = kinfilter::depth_check(openni, shapes, depth, pose, usable);
   EXPECT_TRUE(moved[openni.head]);
   const kinfilter::Vec3 head = pose.row(openni.head).transpose();
   const double radius_m = *kinfilter::depth_check_radius_m(openni, shapes, openni.head);

@@ -153,7 +153,7 @@ TEST(DepthCheck, OnlyJointsWithARoleInFrontOfTheCameraAreChecked) {
   p.row(k.head) << 1.0, 0.0, 1e-300;  // a hair in front of the camera's plane: far outside the image
   p.row(k.neck) << 0.0, 0.5, -1.0;    // behind the camera
   const PositionsMatrix before = p;
-  const std::vector<bool> moved = depth_check(k, shapes, depth, p, std::vector<bool>(k.joint_count(), true));
+  const JointMask moved = depth_check(k, shapes, depth, p, JointMask(k.joint_count(), 1));
   for (const int j : {k.head, k.neck, spine, hand_tip}) {
     EXPECT_FALSE(moved[j]) << k.joint_names[j];
     EXPECT_EQ(p.row(j), before.row(j)) << k.joint_names[j];

@@ -265,7 +265,7 @@ TEST(Trust, ANeckThrownAsideWhileTheShouldersStayGoesBackBetweenThem) {
 // it no lateral axis, and the shoulders are then left as observed, untested.
 TEST(Trust, HipsWithoutAWidthLeaveTheShouldersUntested) {
   const SkeletonProfile& k = profile("kinect_v2");
-  const std::vector<bool> tracked(k.joint_count(), true);
+  const JointMask tracked(k.joint_count(), 1);
   const TrustConfig config;
   const int left_hip = k.limb(Limb::leg_left).root, right_hip = k.limb(Limb::leg_right).root;
   PositionsMatrix p = standing(k);

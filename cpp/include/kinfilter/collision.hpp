@@ -216,6 +216,8 @@ class SelfCollision {
   void clear_segment_mesh(Segment segment);
 
   const SkeletonProfile& profile() const;
+  /// The bone lengths the default shapes are sized for, metres, by bone.
+  const std::array<double, kBoneCount>& bone_lengths_m() const;
   /// Standing height the default shapes are sized from, metres.
   double height_m() const;
   /// Radius of a segment's default shape (capsule or sphere radius, box half depth), metres.
@@ -229,6 +231,9 @@ class SelfCollision {
   /// The scene of a pose (J, 3) before its limbs are placed: trunk shapes from the pelvis, neck,
   /// head and limb roots, and a ball at each limb root.
   CollisionScene scene(const PositionsMatrix& positions) const;
+  /// The same scene made in `reuse`'s storage (a scene of any model), which it replaces: the
+  /// filter makes two a frame.
+  void scene(const PositionsMatrix& positions, CollisionScene& reuse) const;
   /// Largest penetration depth over the checked pairs of a whole pose (J, 3), metres; 0 if none.
   /// Throws std::invalid_argument for a wrong row count or a non-finite coordinate.
   /// Capsule pairs: FCL's analytic signed distance; others: the depth of FCL's contacts.

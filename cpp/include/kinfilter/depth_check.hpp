@@ -116,8 +116,8 @@ std::optional<double> depth_check_radius_m(const SkeletonProfile& profile, const
 /// lies in the image, with z > 0 and a surface depth D there (surface_depth_m over its part's
 /// projected radius), is moved along its camera ray to z = D - r when z < D - r. Returns the
 /// joints it moved. `depth` must be valid (DepthFrame::validate).
-std::vector<bool> depth_check(const SkeletonProfile& profile, const SelfCollision& shapes,
+JointMask depth_check(const SkeletonProfile& profile, const SelfCollision& shapes,
                               const DepthFrame& depth, PositionsMatrix& observed,
-                              const std::vector<bool>& usable);
+                              const JointMask& usable);
 
 }  // namespace kinfilter

@@ -118,7 +118,7 @@ struct GirdleReference {
 /// the hips apart and both clavicles learned; returns 1 where untested. Updates `girdle`.
 /// `head` is head_joints(profile), which the caller derives once.
 double repair_neck(const SkeletonProfile& profile, const TrustConfig& config, const std::vector<int>& head,
-                   PositionsMatrix& observed, const std::vector<bool>& tracked,
+                   PositionsMatrix& observed, const JointMask& tracked,
                    const std::array<ClavicleReference, 2>& clavicles, GirdleReference& girdle);
 
 /// The joints that go with the head when repair_neck moves the neck: the head, those the
@@ -135,7 +135,7 @@ std::vector<int> head_joints(const SkeletonProfile& profile);
 /// weight (a robust weight, not a cliff) and the reference updated. `references` and the returned weights are by arm
 /// (index_of(Limb::arm_left), then arm_right); a weight is 1 where untested.
 std::array<double, 2> repair_shoulders(const SkeletonProfile& profile, const TrustConfig& config,
-                                       PositionsMatrix& observed, const std::vector<bool>& tracked,
+                                       PositionsMatrix& observed, const JointMask& tracked,
                                        std::array<ClavicleReference, 2>& references);
 
 /// Joint permutation that exchanges the middle and end joints (and their followers) of the two
@@ -146,15 +146,15 @@ std::vector<int> side_swap(const SkeletonProfile& profile, Limb left_limb, Limb 
 /// exchanged, by more than `margin_m` summed over the pair's middle and end joints. Only joints
 /// usable in the observation count; false unless all four are.
 bool sides_swapped(const SkeletonProfile& profile, Limb left_limb, Limb right_limb,
-                   const PositionsMatrix& observed, const std::vector<bool>& usable,
+                   const PositionsMatrix& observed, const JointMask& usable,
                    const PositionsMatrix& previous, double margin_m);
 
 /// Undoes the tracker's left/right swaps (arms, legs) that `sides_swapped` finds against the
 /// previous valid pose, exchanging the observations' positions, confidences and usability in
 /// place. Returns the joints whose observation was exchanged.
-std::vector<bool> repair_side_swaps(const SkeletonProfile& profile, const TrustConfig& config,
+JointMask repair_side_swaps(const SkeletonProfile& profile, const TrustConfig& config,
                                     const PositionsMatrix& previous, PositionsMatrix& observed,
-                                    Eigen::VectorXd& confidence, std::vector<bool>& usable);
+                                    Eigen::VectorXd& confidence, JointMask& usable);
 
 /// The model's trust in each joint of one observation, in [0, 1] (1 for joints the tests do not
 /// cover). `usable` marks joints with coordinates; `frames` holds the torso's side frames of the
@@ -163,7 +163,7 @@ std::vector<bool> repair_side_swaps(const SkeletonProfile& profile, const TrustC
 /// `root` this frame's torso root and `dt_s` the time since the previous frame.
 std::vector<double> observation_trust(const SkeletonProfile& profile, const BodyModel& model,
                                       const TrustConfig& config, const PositionsMatrix& observed,
-                                      const std::vector<bool>& usable, const SideFrame* frames,
+                                      const JointMask& usable, const SideFrame* frames,
                                       const std::vector<std::optional<Vec3>>& previous_from_root,
                                       const Vec3& root, double dt_s);
 

@@ -323,9 +323,11 @@ class PoseFilter {
                           const Eigen::Ref<const ConfidenceVector>& confidence, double t_s,
                           const DepthFrame* depth);
   Frames side_frames(const PositionsMatrix& p) const;
+  // The model stage of one pose, with the bone lengths and shapes of `body` (collision_, or
+  // smoothing_collision_ for a smoothed keyframe).
   void place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& flags,
                    std::array<double, kLimbCount * kAnglesPerLimb>& angles,
-                   const PositionsMatrix& gated, const Eigen::VectorXd& weight,
+                   const PositionsMatrix& gated, const Eigen::VectorXd& weight, const SelfCollision& body,
                    Placement placement, const Keyframe* previous) const;
   void place_followers(PositionsMatrix& out, const PositionsMatrix& seen) const;
   // Flags `corrected` the joints of `positions` moved from where `input` had them.
@@ -339,6 +341,28 @@ class PoseFilter {
   BodyModel model_;
   FilterConfig config_;
   SelfCollision collision_;
+  // The same shapes at the lengths of the keyframe being smoothed, which while the learner learns
+  // lag the model's by the look-ahead: each of the two is then resized once a frame.
+  SelfCollision smoothing_collision_;
+  // The collision scene of each pose, made in the same storage each time so that making one
+  // allocates nothing: scratch, never state, so a copy of the filter starts without it.
+  struct SceneStorage {
+    std::optional<CollisionScene> scene;
+    SceneStorage() = default;
+    SceneStorage(const SceneStorage&) {}
+    SceneStorage& operator=(const SceneStorage&) { return *this; }
+    SceneStorage(SceneStorage&&) noexcept = default;
+    SceneStorage& operator=(SceneStorage&&) noexcept = default;
+    CollisionScene& make(const SelfCollision& body, const PositionsMatrix& pose) {
+      if (scene) {
+        body.scene(pose, *scene);
+      } else {
+        scene.emplace(body.scene(pose));
+      }
+      return *scene;
+    }
+  };
+  mutable SceneStorage scene_storage_;
   // Every joint's weight 1, for the placements that read none (the smoother's, interpolation's).
   Eigen::VectorXd unit_weights_;
   // The joints the neck test moves with the head (head_joints).
@@ -364,7 +388,7 @@ class PoseFilter {
   // The stand-in's blend back to the observation: offset from the observed position, relative to
   // the torso root, decaying; and which joints the gate rejected in the last frame.
   std::vector<Vec3> blend_from_root_;
-  std::vector<bool> rejected_;
+  JointMask rejected_;
   std::vector<StandInStart> stand_in_start_;
   // Each arm's learned shoulder place (the clavicle test, observation_trust.hpp).
   std::array<ClavicleReference, 2> clavicles_;

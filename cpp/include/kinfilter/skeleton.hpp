@@ -3,10 +3,15 @@
 /// Skeleton profiles: a tracker's joint layout and which joints play the model's roles.
 
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
 namespace kinfilter {
+
+/// One flag per joint of a frame, 1 set and 0 not: bytes rather than std::vector<bool>'s bits,
+/// which every stage of a frame reads and writes joint by joint.
+using JointMask = std::vector<std::uint8_t>;
 
 /// The four two-bone chains of the model, in this order everywhere (bones, angles, flags).
 enum class Limb : int { arm_left = 0, arm_right = 1, leg_left = 2, leg_right = 3 };
