@@ -174,6 +174,8 @@ struct CollisionScene::Impl {
 
   // collision_placement.cpp.
   static Placed place(const Geometry* g, const Transform& tf);
+  // A default sphere of `radius` in frame `tf`: its box is the sphere's own, whatever the frame.
+  static Placed place_ball(const Geometry* g, double radius, const Transform& tf);
   struct Axis {
     Vec3 from, z;
   };

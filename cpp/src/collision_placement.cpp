@@ -58,6 +58,15 @@ Placed CollisionScene::Impl::place(const Geometry* g, const fcl::Transform3d& tf
   return p;
 }
 
+Placed CollisionScene::Impl::place_ball(const Geometry* g, double radius, const fcl::Transform3d& tf) {
+  Placed p;
+  p.geometry = g;
+  p.tf = tf;
+  p.lo = tf.translation().array() - radius;
+  p.hi = tf.translation().array() + radius;
+  return p;
+}
+
 CollisionScene::Impl::Axis CollisionScene::Impl::limb_axis(int segment, const Vec3& root, const Vec3& middle,
                                                            const Vec3& end) const {
   const int index = segment - kLimbSegments[index_of(*limb_of(segment))][0];
@@ -142,7 +151,8 @@ void SelfCollision::scene(const PositionsMatrix& positions, CollisionScene& reus
   const TrunkFrame& t = s->trunk;
   using P = CollisionScene::Impl;
   const fcl::Transform3d head = segment_frame(t.head, t.up, t.chest_right, t.fwd);
-  s->segments[kHead] = P::place(m.mesh[kHead] ? m.mesh[kHead].get() : m.primitive[kHead].get(), head);
+  s->segments[kHead] = m.mesh[kHead] ? P::place(m.mesh[kHead].get(), head)
+                                     : P::place_ball(m.primitive[kHead].get(), m.radius[kHead], head);
   const fcl::Transform3d torso = segment_frame(t.pelvis, t.up, t.chest_right, t.fwd);
   if (m.mesh[kTorso]) {
     s->segments[kTorso] = P::place(m.mesh[kTorso].get(), torso);
@@ -166,7 +176,8 @@ void SelfCollision::scene(const PositionsMatrix& positions, CollisionScene& reus
   for (const Limb limb : kLimbs) {
     fcl::Transform3d tf = fcl::Transform3d::Identity();
     tf.translation() = positions.row(m.profile.limb(limb).root).transpose();
-    s->root_balls[index_of(limb)] = P::place(m.root_ball[index_of(limb)].get(), tf);
+    s->root_balls[index_of(limb)] =
+        P::place_ball(m.root_ball[index_of(limb)].get(), m.radius[kLimbSegments[index_of(limb)][0]], tf);
   }
   s->drop_pairs_no_pose_frees(positions);
   s->stats = CollisionStats{};

@@ -141,9 +141,14 @@ class ChainSearch {
              std::sqrt(std::max(0.0, l1 * l1 - along * along))};
     c.b2 = n.cross(c.b1);
 
-    const double preferred_phi = swivel_of(c, n, preferred);
-    if (auto first = evaluate(c, preferred_phi, end)) return Candidate{first->middle, first->angles, false};
+    // The preferred swivel direction on the circle: its candidate without the angle, which the
+    // scan needs only when that candidate fails.
+    const auto [cos_phi, sin_phi] = swivel_of(c, n, preferred);
+    if (auto first = evaluate_at(c.center + c.radius * (cos_phi * c.b1 + sin_phi * c.b2), end)) {
+      return Candidate{first->middle, first->angles, false};
+    }
     if (c.radius < 1e-9) return std::nullopt;  // a stretched limb has one configuration
+    const double preferred_phi = arc_tangent(sin_phi, cos_phi);
     for (int k = 1; k <= kSwivelSteps; ++k) {
       for (const double sign : {1.0, -1.0}) {
         const double phi = preferred_phi + sign * k * kSwivelStep;
@@ -174,14 +179,18 @@ class ChainSearch {
   };
 
   std::optional<Evaluated> evaluate(const Circle& c, double phi, const Vec3& end) const {
-    const Vec3 middle = c.at(phi);
+    return evaluate_at(c.at(phi), end);
+  }
+
+  std::optional<Evaluated> evaluate_at(const Vec3& middle, const Vec3& end) const {
     const std::optional<LimbAngles> a = angles_within_limits(limits_, p_.frame, p_.arm, p_.root, middle, end);
     if (!a) return std::nullopt;
     if (extra_ && !extra_(p_.root, middle, end)) return std::nullopt;
     return Evaluated{middle, *a};
   }
 
-  double swivel_of(const Circle& c, const Vec3& n, const std::optional<Vec3>& preferred) const {
+  // The preferred swivel angle as its (cosine, sine).
+  std::pair<double, double> swivel_of(const Circle& c, const Vec3& n, const std::optional<Vec3>& preferred) const {
     // Candidate directions for the middle joint, best first: the preferred point, the previous
     // model middle joint, and the limb's neutral bend (elbow down, knee forward).
     const Vec3 neutral = -p_.frame.up + (p_.arm ? -0.3 : 0.3) * p_.frame.fwd;
@@ -191,9 +200,13 @@ class ChainSearch {
                               : Vec3::Zero(),
                           neutral}) {
       const Vec3 in_plane = v - v.dot(n) * n;
-      if (in_plane.squaredNorm() > 1e-12) return arc_tangent(in_plane.dot(c.b2), in_plane.dot(c.b1));
+      if (in_plane.squaredNorm() > 1e-12) {
+        const double x = in_plane.dot(c.b1), y = in_plane.dot(c.b2);
+        const double r = std::sqrt(x * x + y * y);
+        return {x / r, y / r};
+      }
     }
-    return 0.0;
+    return {1.0, 0.0};
   }
 
   const LimbProblem& p_;

@@ -54,14 +54,22 @@ PoseFilter::Keyframe PoseFilter::smoothed_keyframe(long index) {
   // the trunk's own frame, the tracker's shake of the shoulders would swing the hands with it.
   Keyframe out{centre.t_s, fitted, centre.angles, centre.flags, PositionsMatrix(), centre.bone_lengths_m};
   PositionsMatrix& chained = out.positions;
+  // Once the learner is done the window's keyframes share their bone lengths, and each bone's
+  // fitted direction is the fitted joints' difference, with no sum of its own.
+  bool one_length = true;
+  for (const Keyframe* f : used) one_length = one_length && f->bone_lengths_m == centre.bone_lengths_m;
   for (const Limb limb : kLimbs) {
     const LimbJoints& j = profile_.limb(limb);
     const int upper = 2 * index_of(limb);
     const auto fitted_bone = [&](int from, int to, int bone) {
       Vec3 direction = Vec3::Zero();
-      for (std::size_t i = 0; i < used.size(); ++i) {
-        const PositionsMatrix& p = used[i]->positions;
-        direction += (w[i] / used[i]->bone_lengths_m[bone]) * (p.row(to) - p.row(from)).transpose();
+      if (one_length) {
+        direction = (fitted.row(to) - fitted.row(from)).transpose() / centre.bone_lengths_m[bone];
+      } else {
+        for (std::size_t i = 0; i < used.size(); ++i) {
+          const PositionsMatrix& p = used[i]->positions;
+          direction += (w[i] / used[i]->bone_lengths_m[bone]) * (p.row(to) - p.row(from)).transpose();
+        }
       }
       const Vec3 as_solved = (centre.positions.row(to) - centre.positions.row(from)).transpose();
       return Vec3(centre.bone_lengths_m[bone] * unit_or(direction, as_solved.normalized()));
