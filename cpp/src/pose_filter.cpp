@@ -360,7 +360,8 @@ PoseFilter::Keyframe PoseFilter::solve_keyframe(const Eigen::Ref<const Positions
   k.positions = gated;
   place_limbs(k.positions, k.flags, k.angles, gated, weight, collision_, config_.placement, previous);
   place_followers(k.positions, gated);
-  mark_corrected(k.input, k.positions, k.flags);
+  // A keyframe the smoother takes is flagged `corrected` as smoothed, not as solved.
+  if (!config_.smoother.enabled()) mark_corrected(k.input, k.positions, k.flags);
   return k;
 }
 

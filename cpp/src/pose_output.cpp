@@ -79,7 +79,6 @@ PoseFilter::Keyframe PoseFilter::smoothed_keyframe(long index) {
   }
   // The chains go through the model again (their limits and self-collision), so the output
   // stays exactly valid.
-  for (auto& f : out.flags) f &= static_cast<std::uint16_t>(~flag_corrected);
   // With the bones the keyframe was solved with: while the learner still learns, the model's
   // lengths have moved on by the look-ahead.
   smoothing_collision_.set_bone_lengths(centre.bone_lengths_m);
