@@ -90,21 +90,18 @@ void LimbLimits::set_max_elevation_rad(std::vector<std::pair<double, double>> no
 double LimbLimits::max_elevation_at(double plane_rad) const {
   const auto& nodes = max_elevation_rad_;
   const std::size_t n = nodes.size();
-  // Periodic linear interpolation: find the node pair around the plane, wrapping at +-pi.
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto& a = nodes[i];
-    const auto& b = nodes[(i + 1) % n];
-    double lo = a.first;
-    double hi = b.first;
-    if (i + 1 == n) hi += 2.0 * kPi;
-    double p = plane_rad;
-    if (p < lo) p += 2.0 * kPi;
-    if (p >= lo && p <= hi) {
-      const double s = hi > lo ? (p - lo) / (hi - lo) : 0.0;
-      return a.second + s * (b.second - a.second) + margin_rad;
-    }
-  }
-  return nodes.front().second + margin_rad;
+  // Periodic linear interpolation between the node pair around the plane: the first node past
+  // it and the one before, the last and the first (2 pi on) around +-pi. The IK asks this of
+  // every candidate, so the pair is found by one pass over the planes, in increasing order.
+  std::size_t next = 0;
+  while (next < n && nodes[next].first <= plane_rad) ++next;
+  const auto& a = nodes[(next + n - 1) % n];
+  const auto& b = nodes[next % n];
+  double lo = a.first, hi = b.first;
+  if (next == 0) lo -= 2.0 * kPi;
+  if (next == n) hi += 2.0 * kPi;
+  const double s = hi > lo ? std::clamp((plane_rad - lo) / (hi - lo), 0.0, 1.0) : 0.0;
+  return a.second + s * (b.second - a.second) + margin_rad;
 }
 
 bool LimbLimits::elevation_allowed(double plane_rad, double elevation_rad) const {

@@ -15,7 +15,7 @@ fcl::Transform3d segment_frame(const Vec3& origin, const Vec3& z, const Vec3& x_
                                const Vec3& x_fallback) {
   Vec3 x = x_reference - x_reference.dot(z) * z;
   if (x.squaredNorm() < 1e-6) x = x_fallback - x_fallback.dot(z) * z;
-  x = unit_or(x, z.unitOrthogonal());
+  x = unit_or_else(x, [&] { return Vec3(z.unitOrthogonal()); });
   fcl::Transform3d tf = fcl::Transform3d::Identity();
   tf.linear().col(0) = x;
   tf.linear().col(1) = z.cross(x);

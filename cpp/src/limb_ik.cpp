@@ -279,8 +279,13 @@ TrunkAxes trunk_axes(const SkeletonProfile& k,
   };
   const Vec3 chest = lateral(k.limb(Limb::arm_left).root, k.limb(Limb::arm_right).root);
   const Vec3 hips = lateral(k.limb(Limb::leg_left).root, k.limb(Limb::leg_right).root);
-  const Vec3 fallback = unit_or(t.up.cross(Vec3::UnitZ()), t.up.cross(Vec3::UnitX()).normalized());
-  t.chest_right = unit_or(chest, unit_or(hips, fallback));
+  // Each fallback made only when it is taken: the filter asks for these axes some ten times a
+  // frame.
+  t.chest_right = unit_or_else(chest, [&] {
+    return unit_or_else(hips, [&] {
+      return unit_or_else(t.up.cross(Vec3::UnitZ()), [&] { return Vec3(t.up.cross(Vec3::UnitX()).normalized()); });
+    });
+  });
   t.hips_right = unit_or(hips, t.chest_right);
   t.hips_apart = hips.norm() >= kMinHipWidth_m;
   return t;

@@ -69,10 +69,12 @@ void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& f
       // joint moves only along its own bone. A bone the tracker collapsed onto a point keeps
       // the previous pose's direction, or hangs along -up.
       const auto direction = [&](const Vec3& from, const Vec3& to, int a, int b) {
-        const Vec3 fallback =
-            previous ? Vec3((previous->positions.row(b) - previous->positions.row(a)).transpose())
-                     : Vec3(-frames.side[l].up);
-        return unit_or(to - from, unit_or(fallback, -frames.side[l].up));
+        return unit_or_else(to - from, [&] {
+          const Vec3 fallback =
+              previous ? Vec3((previous->positions.row(b) - previous->positions.row(a)).transpose())
+                       : Vec3(-frames.side[l].up);
+          return unit_or(fallback, -frames.side[l].up);
+        });
       };
       const Vec3 upper = direction(x[0], x[1], j.root, j.middle);
       const Vec3 lower = direction(x[1], x[2], j.middle, j.end);

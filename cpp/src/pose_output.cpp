@@ -71,8 +71,10 @@ PoseFilter::Keyframe PoseFilter::smoothed_keyframe(long index) {
           direction += (w[i] / used[i]->bone_lengths_m[bone]) * (p.row(to) - p.row(from)).transpose();
         }
       }
-      const Vec3 as_solved = (centre.positions.row(to) - centre.positions.row(from)).transpose();
-      return Vec3(centre.bone_lengths_m[bone] * unit_or(direction, as_solved.normalized()));
+      const Vec3 laid = centre.bone_lengths_m[bone] * unit_or_else(direction, [&] {
+        return Vec3((centre.positions.row(to) - centre.positions.row(from)).transpose().normalized());
+      });
+      return laid;
     };
     chained.row(j.middle) = chained.row(j.root) + fitted_bone(j.root, j.middle, upper).transpose();
     chained.row(j.end) = chained.row(j.middle) + fitted_bone(j.middle, j.end, upper + 1).transpose();

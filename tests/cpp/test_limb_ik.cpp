@@ -61,6 +61,24 @@ TEST(ArcTangent, AgreesWithAtan2WithinTwoUlpAndExactlyAtItsSpecialValues) {
   EXPECT_LE(arc_tangent(1e-17, -1.0), kPi);
 }
 
+TEST(LimbLimits, MaxElevationInterpolatesBetweenNodesAndAcrossPlusMinusPi) {
+  LimbLimits l;
+  l.margin_rad = 0.1;
+  l.set_max_elevation_rad({{-2.0, 1.0}, {0.0, 2.0}, {2.5, 3.0}});
+  // At the nodes, between them, and on the segment from the last node to the first, 2 pi on,
+  // from either side of +-pi.
+  EXPECT_NEAR(l.max_elevation_at(-2.0), 1.1, 1e-12);
+  EXPECT_NEAR(l.max_elevation_at(0.0), 2.1, 1e-12);
+  EXPECT_NEAR(l.max_elevation_at(2.5), 3.1, 1e-12);
+  EXPECT_NEAR(l.max_elevation_at(-1.0), 1.6, 1e-12);
+  EXPECT_NEAR(l.max_elevation_at(1.25), 2.6, 1e-12);
+  const double wrap = 2.0 * kPi - 4.5;  // from 2.5 to -2.0 + 2 pi
+  for (const double plane : {2.9, kPi, -kPi, -2.5}) {
+    const double from_last = plane >= 2.5 ? plane - 2.5 : plane + 2.0 * kPi - 2.5;
+    EXPECT_NEAR(l.max_elevation_at(plane), 3.0 + (from_last / wrap) * (1.0 - 3.0) + 0.1, 1e-12) << plane;
+  }
+}
+
 TEST(LimbAngles, CardinalPosesHaveTheirTextbookAngles) {
   const SideFrame f;
   const Vec3 s(0, 0, 0);

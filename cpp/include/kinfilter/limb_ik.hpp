@@ -26,11 +26,18 @@ struct SideFrame {
   Vec3 local(const Vec3& v) const { return {out.dot(v), up.dot(v), fwd.dot(v)}; }
 };
 
-/// `v` normalised, or `fallback` when `v` is too short to have a direction. Inline: the
-/// collision shapes call it for every segment of every candidate pose.
-inline Vec3 unit_or(const Vec3& v, const Vec3& fallback) {
+/// `v` normalised, or `fallback()` when `v` is too short to have a direction: the fallback is
+/// made only when it is taken. Inline: the collision shapes call it for every segment of every
+/// candidate pose.
+template <typename Fallback>
+Vec3 unit_or_else(const Vec3& v, const Fallback& fallback) {
   const double n = v.norm();
-  return n > 1e-9 ? Vec3(v / n) : fallback;
+  return n > 1e-9 ? Vec3(v / n) : Vec3(fallback());
+}
+
+/// unit_or_else with a fallback at hand.
+inline Vec3 unit_or(const Vec3& v, const Vec3& fallback) {
+  return unit_or_else(v, [&] { return fallback; });
 }
 
 /// Hips closer together than this across the trunk's axis (metres) give it no lateral direction
