@@ -345,7 +345,8 @@ class PoseFilter {
   // lag the model's by the look-ahead: each of the two is then resized once a frame.
   SelfCollision smoothing_collision_;
   // The collision scene of each pose, made in the same storage each time so that making one
-  // allocates nothing: scratch, never state, so a copy of the filter starts without it.
+  // allocates nothing: scratch, never state, so a copy of the filter starts without it. Only the
+  // non-const calls reach it (filter_sequence places with a filter of its own).
   struct SceneStorage {
     std::optional<CollisionScene> scene;
     SceneStorage() = default;
