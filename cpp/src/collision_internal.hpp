@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <utility>
@@ -119,6 +120,10 @@ struct SelfCollision::Impl {
   // Whether any segment of a limb is checked against a segment, for the IK's pre-test of a
   // whole chain (a pose only drops pairs, so this holds for every scene).
   std::array<std::array<bool, kSegmentCount>, kLimbCount> limb_checked{};
+  // The same per shape of a scene (bit o: segment o, then the root ball of limb o - kSegmentCount,
+  // as limb_collides numbers them), less the limb's own shapes: the shapes a chain of the limb is
+  // tested against, when the scene holds them.
+  std::array<std::uint32_t, kLimbCount> limb_targets{};
 
   double height_m = 0.0;
   std::array<double, kSegmentCount> radius{};   // default shapes: capsule / sphere radius, box half depth
@@ -145,6 +150,8 @@ struct CollisionScene::Impl {
   std::unique_ptr<fcl::Box<double>> torso_box;
   std::array<std::optional<Placed>, kSegmentCount> segments;
   std::array<std::optional<Placed>, kLimbCount> root_balls;
+  // Which of them the scene holds, by limb_targets' bits.
+  std::uint32_t present = 0;
   // The model's pairs, less those this pose makes unsatisfiable (drop_pairs_no_pose_frees).
   std::array<std::array<bool, kSegmentCount>, kSegmentCount> checked{};
   // One segment of a chain as limb_collides tests it: a default capsule's axis (its direction z)

@@ -41,6 +41,17 @@ void SelfCollision::Impl::choose_pairs(const CollisionConfig& config) {
       }
     }
   }
+  for (const Limb limb : kLimbs) {
+    const int l = index_of(limb);
+    limb_targets[l] = 0;
+    for (int t = 0; t < kSegmentCount; ++t) {
+      if (limb_of(t) != limb && limb_checked[l][t]) limb_targets[l] |= 1u << t;
+    }
+    for (const Limb other : kLimbs) {
+      const int o = index_of(other);
+      if (other != limb && limb_checked[l][kLimbSegments[o][0]]) limb_targets[l] |= 1u << (kSegmentCount + o);
+    }
+  }
 }
 
 bool SelfCollision::checks(Segment a, Segment b) const {

@@ -132,6 +132,10 @@ void CollisionScene::place_limb(Limb limb, const Vec3& root, const Vec3& middle,
   }
   s.last_clear.reset();
   s.root_balls[index_of(limb)].reset();
+  s.present &= ~(1u << (kSegmentCount + index_of(limb)));
+  for (const int seg : kLimbSegments[index_of(limb)]) {
+    if (seg >= 0) s.present |= 1u << seg;
+  }
 }
 
 CollisionScene SelfCollision::scene(const PositionsMatrix& positions) const {
@@ -179,6 +183,8 @@ void SelfCollision::scene(const PositionsMatrix& positions, CollisionScene& reus
     s->root_balls[index_of(limb)] =
         P::place_ball(m.root_ball[index_of(limb)].get(), m.radius[kLimbSegments[index_of(limb)][0]], tf);
   }
+  // The trunk's three shapes and the four root balls.
+  s->present = (1u << kHead) | (1u << kTorso) | (1u << kPelvis) | (((1u << kLimbCount) - 1) << kSegmentCount);
   s->drop_pairs_no_pose_frees(positions);
   s->stats = CollisionStats{};
   s->last_hit = {};

@@ -215,9 +215,7 @@ bool CollisionScene::limb_collides(Limb limb, const Vec3& root, const Vec3& midd
   const auto against = [&](int o) {
     const int target = target_of(o);
     const Placed& other = *shape(o);
-    if (!s.model->limb_checked[index_of(limb)][target] || !Impl::boxes_overlap(chain_lo, chain_hi, other)) {
-      return false;
-    }
+    if (!Impl::boxes_overlap(chain_lo, chain_hi, other)) return false;
     for (int i = 0; i < count; ++i) {
       if (s.checked[parts[i].segment][target] && meets(parts[i], other)) {
         hit = {i + 1, o + 1};
@@ -226,12 +224,9 @@ bool CollisionScene::limb_collides(Limb limb, const Vec3& root, const Vec3& midd
     }
     return false;
   };
-  for (int t = 0; t < kSegmentCount; ++t) {
-    if (s.segments[t] && limb_of(t) != limb && against(t)) return true;
-  }
-  for (const Limb other : kLimbs) {
-    const int l = index_of(other);
-    if (s.root_balls[l] && other != limb && against(kSegmentCount + l)) return true;
+  // The shapes the scene holds that the limb is tested against, segments first, in index order.
+  for (std::uint32_t m = s.present & s.model->limb_targets[index_of(limb)]; m != 0; m &= m - 1) {
+    if (against(__builtin_ctz(m))) return true;
   }
   s.last_clear = Impl::Chain{limb, root, middle, end};
   return false;
