@@ -110,8 +110,8 @@ std::optional<double> depth_check_radius_m(const SkeletonProfile& profile, const
 }
 
 JointMask depth_check(const SkeletonProfile& profile, const SelfCollision& shapes,
-                              const DepthFrame& depth, PositionsMatrix& observed,
-                              const JointMask& usable) {
+                      const DepthFrame& depth, PositionsMatrix& observed,
+                      const JointMask& usable) {
   const DepthIntrinsics& k = depth.intrinsics;
   JointMask moved(profile.joint_count(), 0);
   for (int j = 0; j < profile.joint_count(); ++j) {

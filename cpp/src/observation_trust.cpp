@@ -175,8 +175,8 @@ bool sides_swapped(const SkeletonProfile& profile, Limb left_limb, Limb right_li
 }
 
 JointMask repair_side_swaps(const SkeletonProfile& profile, const TrustConfig& config,
-                                    const PositionsMatrix& previous, PositionsMatrix& observed,
-                                    Eigen::VectorXd& confidence, JointMask& usable) {
+                            const PositionsMatrix& previous, PositionsMatrix& observed,
+                            Eigen::VectorXd& confidence, JointMask& usable) {
   JointMask swapped(profile.joint_count(), 0);
   // Each left limb with its right: the arms, then the legs.
   for (const Limb left : {Limb::arm_left, Limb::leg_left}) {

@@ -101,7 +101,9 @@ PoseFilter::PoseFilter(const SkeletonProfile& profile, const BodyModel& model,
       collision_(profile, model, config.collision),
       smoothing_collision_(collision_),
       unit_weights_(Eigen::VectorXd::Ones(profile.joint_count())),
-      head_joints_(head_joints(profile)) {
+      head_joints_(head_joints(profile)),
+      end_joints_(profile.joint_count(), 0) {
+  for (const auto& limb : profile_.limbs) end_joints_[limb.end] = 1;
   config_.validate();
   model_.validate();
   reset();
@@ -208,15 +210,19 @@ PoseFilter::Keyframe PoseFilter::solve_keyframe(const Eigen::Ref<const Positions
   k.flags.assign(joints, 0);
   k.input = given;
   k.bone_lengths_m = model_.bone_lengths_m;
-  PositionsMatrix positions = given;
-  ConfidenceVector confidence = given_confidence;
-  JointMask usable(joints);
+  // The frame's working copies, in storage the filter keeps from frame to frame.
+  PositionsMatrix& positions = scratch_.positions;
+  positions = given;
+  ConfidenceVector& confidence = scratch_.confidence;
+  confidence = given_confidence;
+  JointMask& usable = scratch_.usable;
+  usable.resize(joints);
   for (int j = 0; j < joints; ++j) usable[j] = joint_present(positions, j);
 
   // A left/right swap of the tracker's is undone before anything reads the observation.
   if (config_.trust.enabled && previous) {
     const JointMask swapped = repair_side_swaps(profile_, config_.trust, previous->positions,
-                                                        positions, confidence, usable);
+                                                positions, confidence, usable);
     for (int j = 0; j < joints; ++j) {
       if (swapped[j]) k.flags[j] |= flag_swap_repaired;
     }
@@ -233,7 +239,8 @@ PoseFilter::Keyframe PoseFilter::solve_keyframe(const Eigen::Ref<const Positions
 
   // The torso root O: positions are taken relative to it (Sec. 3). The model's tests do not
   // judge the trunk, so the tracker's confidence alone decides here.
-  JointMask tracked(joints);
+  JointMask& tracked = scratch_.tracked;
+  tracked.resize(joints);
   for (int j = 0; j < joints; ++j) tracked[j] = usable[j] && confidence[j] >= config_.confidence_threshold;
   Vec3 root = Vec3::Zero();
   if (tracked[profile_.pelvis]) {
@@ -269,15 +276,17 @@ PoseFilter::Keyframe PoseFilter::solve_keyframe(const Eigen::Ref<const Positions
 
   // The model's trust in each observation multiplies the tracker's confidence, in the gate of
   // Eq. (1) and in the `fit` weights.
-  std::vector<double> trust(joints, 1.0);
-  if (config_.trust.enabled) {
+  std::vector<double> trust;
+  if (!config_.trust.enabled) {
+    trust.assign(joints, 1.0);
+  } else {
     bool trunk_seen = usable[profile_.pelvis] && usable[profile_.neck];
     for (const auto& limb : profile_.limbs) trunk_seen = trunk_seen && usable[limb.root];
     const std::optional<Frames> frames =
         trunk_seen ? std::optional<Frames>(side_frames(positions)) : std::nullopt;
-    std::vector<std::optional<Vec3>> previous_from_root;
+    std::vector<std::optional<Vec3>>& previous_from_root = scratch_.previous_from_root;
+    previous_from_root.clear();
     if (previous) {
-      previous_from_root.reserve(joints);
       for (int j = 0; j < joints; ++j) {
         previous_from_root.push_back(rejected_[j] ? std::nullopt : last_observed_from_root_[j]);
       }
@@ -285,8 +294,10 @@ PoseFilter::Keyframe PoseFilter::solve_keyframe(const Eigen::Ref<const Positions
     trust = observation_trust(profile_, model_, config_.trust, positions, usable,
                               frames ? frames->side : nullptr, previous_from_root, root, dt_s);
   }
-  JointMask confident(joints);
-  Eigen::VectorXd weight(joints);
+  JointMask& confident = scratch_.confident;
+  confident.resize(joints);
+  Eigen::VectorXd& weight = scratch_.weight;
+  weight.resize(joints);
   for (int j = 0; j < joints; ++j) {
     const double c = confidence[j] * trust[j];
     confident[j] = tracked[j] && c >= config_.confidence_threshold;
@@ -312,13 +323,11 @@ PoseFilter::Keyframe PoseFilter::solve_keyframe(const Eigen::Ref<const Positions
     return predict_from_root(stand_in_start_[j], t_s, config_.stand_in.decay_s);
   };
 
-  JointMask is_end(joints, 0);
-  for (const auto& limb : profile_.limbs) is_end[limb.end] = true;
-
   // Eq. (1): below the threshold a stand-in takes the joint's place, relative to the torso root:
   // `hold` as published (an end effector its previous observed value, any other joint the
   // model's previous value), or `predict` (the model's recent motion, decaying to rest).
-  PositionsMatrix gated(joints, 3);
+  PositionsMatrix& gated = scratch_.gated;
+  gated.resize(joints, 3);
   for (int j = 0; j < joints; ++j) {
     if (confident[j]) {
       Vec3 seen = positions.row(j).transpose();
@@ -345,7 +354,7 @@ PoseFilter::Keyframe PoseFilter::solve_keyframe(const Eigen::Ref<const Positions
     if (predict) {
       if (!rejected_[j]) start_stand_in(j);
       gated.row(j) = (root + predicted_from_root(j)).transpose();
-    } else if (is_end[j] && last_observed_from_root_[j]) {
+    } else if (end_joints_[j] && last_observed_from_root_[j]) {
       k.flags[j] = kept | flag_held;
       gated.row(j) = (root + *last_observed_from_root_[j]).transpose();
     } else {

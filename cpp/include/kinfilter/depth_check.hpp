@@ -117,7 +117,7 @@ std::optional<double> depth_check_radius_m(const SkeletonProfile& profile, const
 /// projected radius), is moved along its camera ray to z = D - r when z < D - r. Returns the
 /// joints it moved. `depth` must be valid (DepthFrame::validate).
 JointMask depth_check(const SkeletonProfile& profile, const SelfCollision& shapes,
-                              const DepthFrame& depth, PositionsMatrix& observed,
-                              const JointMask& usable);
+                      const DepthFrame& depth, PositionsMatrix& observed,
+                      const JointMask& usable);
 
 }  // namespace kinfilter

@@ -153,8 +153,8 @@ bool sides_swapped(const SkeletonProfile& profile, Limb left_limb, Limb right_li
 /// previous valid pose, exchanging the observations' positions, confidences and usability in
 /// place. Returns the joints whose observation was exchanged.
 JointMask repair_side_swaps(const SkeletonProfile& profile, const TrustConfig& config,
-                                    const PositionsMatrix& previous, PositionsMatrix& observed,
-                                    Eigen::VectorXd& confidence, JointMask& usable);
+                            const PositionsMatrix& previous, PositionsMatrix& observed,
+                            Eigen::VectorXd& confidence, JointMask& usable);
 
 /// The model's trust in each joint of one observation, in [0, 1] (1 for joints the tests do not
 /// cover). `usable` marks joints with coordinates; `frames` holds the torso's side frames of the

@@ -366,8 +366,19 @@ class PoseFilter {
   mutable SceneStorage scene_storage_;
   // Every joint's weight 1, for the placements that read none (the smoother's, interpolation's).
   Eigen::VectorXd unit_weights_;
-  // The joints the neck test moves with the head (head_joints).
+  // The joints the neck test moves with the head (head_joints), and the limbs' end joints.
   std::vector<int> head_joints_;
+  JointMask end_joints_;
+  // solve_keyframe's working copies of one frame, kept so that each frame reuses their storage:
+  // scratch, never state.
+  struct FrameScratch {
+    PositionsMatrix positions, gated;
+    ConfidenceVector confidence;
+    Eigen::VectorXd weight;
+    JointMask usable, tracked, confident;
+    std::vector<std::optional<Vec3>> previous_from_root;
+  };
+  FrameScratch scratch_;
   // The smoother's window (times and keyframes), kept so that each keyframe reuses the storage.
   std::vector<double> smoother_times_;
   std::vector<const Keyframe*> smoother_keyframes_;
