@@ -107,7 +107,9 @@ constexpr int kWayBisections = 8;
 struct Circle {
   Vec3 center, b1, b2;
   double radius;
-  Vec3 at(double phi) const { return center + radius * (std::cos(phi) * b1 + std::sin(phi) * b2); }
+  Vec3 at(double phi) const { return at(std::cos(phi), std::sin(phi)); }
+  // The point of swivel angle phi given as its cosine and sine.
+  Vec3 at(double cos_phi, double sin_phi) const { return center + radius * (cos_phi * b1 + sin_phi * b2); }
 };
 
 struct Candidate {
@@ -144,7 +146,7 @@ class ChainSearch {
     // The preferred swivel direction on the circle: its candidate without the angle, which the
     // scan needs only when that candidate fails.
     const auto [cos_phi, sin_phi] = swivel_of(c, n, preferred);
-    if (auto first = evaluate_at(c.center + c.radius * (cos_phi * c.b1 + sin_phi * c.b2), end)) {
+    if (auto first = evaluate_at(c.at(cos_phi, sin_phi), end)) {
       return Candidate{first->middle, first->angles, false};
     }
     if (c.radius < 1e-9) return std::nullopt;  // a stretched limb has one configuration
@@ -281,11 +283,10 @@ TrunkAxes trunk_axes(const SkeletonProfile& k,
   const Vec3 hips = lateral(k.limb(Limb::leg_left).root, k.limb(Limb::leg_right).root);
   // Each fallback made only when it is taken: the filter asks for these axes some ten times a
   // frame.
-  t.chest_right = unit_or_else(chest, [&] {
-    return unit_or_else(hips, [&] {
-      return unit_or_else(t.up.cross(Vec3::UnitZ()), [&] { return Vec3(t.up.cross(Vec3::UnitX()).normalized()); });
-    });
-  });
+  const auto across_up = [&] {
+    return unit_or_else(t.up.cross(Vec3::UnitZ()), [&] { return Vec3(t.up.cross(Vec3::UnitX()).normalized()); });
+  };
+  t.chest_right = unit_or_else(chest, [&] { return unit_or_else(hips, across_up); });
   t.hips_right = unit_or(hips, t.chest_right);
   t.hips_apart = hips.norm() >= kMinHipWidth_m;
   return t;

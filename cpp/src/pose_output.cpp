@@ -71,18 +71,17 @@ PoseFilter::Keyframe PoseFilter::smoothed_keyframe(long index) {
           direction += (w[i] / used[i]->bone_lengths_m[bone]) * (p.row(to) - p.row(from)).transpose();
         }
       }
-      const Vec3 laid = centre.bone_lengths_m[bone] * unit_or_else(direction, [&] {
-        return Vec3((centre.positions.row(to) - centre.positions.row(from)).transpose().normalized());
-      });
-      return laid;
+      return Vec3(centre.bone_lengths_m[bone] * unit_or_else(direction, [&] {
+                    return Vec3((centre.positions.row(to) - centre.positions.row(from)).transpose().normalized());
+                  }));
     };
     chained.row(j.middle) = chained.row(j.root) + fitted_bone(j.root, j.middle, upper).transpose();
     chained.row(j.end) = chained.row(j.middle) + fitted_bone(j.middle, j.end, upper + 1).transpose();
   }
   // The chains go through the model again (their limits and self-collision), so the output
-  // stays exactly valid.
-  // With the bones the keyframe was solved with: while the learner still learns, the model's
-  // lengths have moved on by the look-ahead.
+  // stays exactly valid, with the bones the keyframe was solved with: while the learner still
+  // learns, the model's lengths have moved on by the look-ahead. place_limbs reads the chains
+  // from a copy, since it writes the pose as it places each limb.
   smoothing_collision_.set_bone_lengths(centre.bone_lengths_m);
   const PositionsMatrix laid = chained;
   place_limbs(out.positions, out.flags, out.angles, laid, unit_weights_, smoothing_collision_, Placement::angles,
