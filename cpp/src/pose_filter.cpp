@@ -205,7 +205,7 @@ PoseFilter::Keyframe PoseFilter::solve_keyframe(const Eigen::Ref<const Positions
   const Keyframe* previous = keyframes_.empty() ? nullptr : &keyframes_.back();
   const Keyframe* before = keyframes_.size() >= 2 ? &keyframes_[keyframes_.size() - 2] : nullptr;
   const double dt_s = previous ? t_s - previous->t_s : 0.0;
-  Keyframe k;
+  Keyframe k = std::move(scratch_.solved);
   k.t_s = t_s;
   k.flags.assign(joints, 0);
   k.input = given;
@@ -377,7 +377,8 @@ PoseFilter::Keyframe PoseFilter::solve_keyframe(const Eigen::Ref<const Positions
 void PoseFilter::mark_corrected(const PositionsMatrix& input, const PositionsMatrix& positions,
                                 std::vector<std::uint16_t>& flags) const {
   for (int j = 0; j < profile_.joint_count(); ++j) {
-    if (joint_present(input, j) && (positions.row(j) - input.row(j)).norm() > kMovedTolerance_m) {
+    if (joint_present(input, j) &&
+        (positions.row(j) - input.row(j)).squaredNorm() > kMovedTolerance_m * kMovedTolerance_m) {
       flags[j] |= flag_corrected;
     }
   }

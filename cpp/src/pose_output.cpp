@@ -46,13 +46,20 @@ PoseFilter::Keyframe PoseFilter::smoothed_keyframe(long index) {
     used.push_back(&f);
   }
   const std::vector<double> w = local_quadratic_weights(times, centre.t_s);
-  PositionsMatrix fitted = w[0] * used[0]->positions;
+  PositionsMatrix& fitted = smoother_fitted_;
+  fitted = w[0] * used[0]->positions;
   for (std::size_t i = 1; i < used.size(); ++i) fitted += w[i] * used[i]->positions;
   // In the model's coordinates: the trunk's joints as positions, and each limb bone as its
   // direction, fitted with the same weights and laid from the fitted root with the keyframe's
   // bone length, so no fit can shorten a bone. The directions are the camera frame's: taken in
   // the trunk's own frame, the tracker's shake of the shoulders would swing the hands with it.
-  Keyframe out{centre.t_s, fitted, centre.angles, centre.flags, PositionsMatrix(), centre.bone_lengths_m};
+  Keyframe out = std::move(scratch_.smoothed);
+  out.t_s = centre.t_s;
+  out.positions = fitted;
+  out.angles = centre.angles;
+  out.flags = centre.flags;
+  out.input.resize(0, 3);
+  out.bone_lengths_m = centre.bone_lengths_m;
   PositionsMatrix& chained = out.positions;
   // Once the learner is done the window's keyframes share their bone lengths, and each bone's
   // fitted direction is the fitted joints' difference, with no sum of its own.
@@ -83,8 +90,8 @@ PoseFilter::Keyframe PoseFilter::smoothed_keyframe(long index) {
   // learns, the model's lengths have moved on by the look-ahead. place_limbs reads the chains
   // from a copy, since it writes the pose as it places each limb.
   smoothing_collision_.set_bone_lengths(centre.bone_lengths_m);
-  const PositionsMatrix laid = chained;
-  place_limbs(out.positions, out.flags, out.angles, laid, unit_weights_, smoothing_collision_, Placement::angles,
+  smoother_laid_ = chained;
+  place_limbs(out.positions, out.flags, out.angles, smoother_laid_, unit_weights_, smoothing_collision_, Placement::angles,
               smoothed_.empty() ? nullptr : &smoothed_.back());
   place_followers(out.positions, fitted);
   mark_corrected(centre.input, out.positions, out.flags);
@@ -129,7 +136,10 @@ std::vector<Pose> PoseFilter::emit(bool final) {
   const long lookahead = config_.smoother.enabled() ? delay : 0;
   for (; smoothed_count_ <= keyframe_count_ - 1 - lookahead; ++smoothed_count_) {
     smoothed_.push_back(smoothed_keyframe(smoothed_count_));
-    if (smoothed_.size() > kKeyframeHistory) smoothed_.pop_front();
+    if (smoothed_.size() > kKeyframeHistory) {
+      scratch_.smoothed = std::move(smoothed_.front());
+      smoothed_.pop_front();
+    }
   }
   // The solved keyframes the smoother's span still needs, and the two the gate reads.
   while (keyframes_.size() > kKeyframeHistory) {
@@ -139,6 +149,7 @@ std::vector<Pose> PoseFilter::emit(bool final) {
                                 ? keyframes_[smoothed_count_ - front].t_s
                                 : keyframes_.back().t_s;
     if (keyframes_.front().t_s >= next_t_s - config_.smoother.span_s - kMovedTolerance_m) break;
+    scratch_.solved = std::move(keyframes_.front());
     keyframes_.pop_front();
   }
   const long newest_final = keyframe_count_ - 1 - delay;  // index of the last keyframe to emit

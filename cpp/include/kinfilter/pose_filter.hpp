@@ -377,11 +377,16 @@ class PoseFilter {
     Eigen::VectorXd weight;
     JointMask usable, tracked, confident;
     std::vector<std::optional<Vec3>> previous_from_root;
+    // The keyframes last dropped from keyframes_ and smoothed_, whose storage the next solved and
+    // smoothed ones take over.
+    Keyframe solved, smoothed;
   };
   FrameScratch scratch_;
-  // The smoother's window (times and keyframes), kept so that each keyframe reuses the storage.
+  // The smoother's window (times and keyframes) and its fitted and laid poses, kept so that each
+  // keyframe reuses the storage.
   std::vector<double> smoother_times_;
   std::vector<const Keyframe*> smoother_keyframes_;
+  PositionsMatrix smoother_fitted_, smoother_laid_;
 
   // Stream state; reset() clears it.
   std::deque<Keyframe> keyframes_;  // the last valid keyframes, as solved
