@@ -42,7 +42,7 @@ def harness(document: dict) -> list:
              "of the arm joints and of the right arm (the one OpenSim models), the mean arm-joint error and the "
              "jitter (acceleration error) as ratios to the raw tracker's, and the lag added to raw.", ""]
     for entry in document["recordings"]:
-        lines += [f"### {entry['recording']} ({entry['frames']} frames, against {entry['reference'] or 'no reference'})",
+        lines += [f"### {bench.recording_label(entry['recording'], entry['body_id'])} ({entry['frames']} frames, against {entry['reference'] or 'no reference'})",
                   "", "| stream | median us | p90 us | p99 us | learn us | frames/s | x default | arm cm | right arm cm "
                   "| error x raw | jitter x raw | lag ms |", "|---|" + "---:|" * 11]
         for name, s in entry["streams"].items():
@@ -77,7 +77,7 @@ def goals(document: dict) -> list:
                      f"{times:.0f}: {'met' if times >= OPENSIM_GOAL else 'missed'}"]
         peers = [_number(streams[p]["frame_us"]["median"]) for p in PEERS]
         holt = streams["holt_kinect_sdk"]["frame_us"]["median"]
-        lines.append("| " + " | ".join([entry["recording"], _number(ours), *cells, *peers, _number(ours - holt)]) + " |")
+        lines.append("| " + " | ".join([bench.recording_label(entry["recording"], entry["body_id"]), _number(ours), *cells, *peers, _number(ours - holt)]) + " |")
     return lines + [""]
 
 

@@ -23,7 +23,7 @@ from importlib import metadata, resources
 from pathlib import Path
 from typing import Callable, Dict, List, Optional
 
-SCHEMA = "kinfilter-bench/1"
+SCHEMA = "kinfilter-bench/2"
 REPEATS = 5
 PERCENTILES = {"median": 50.0, "p90": 90.0, "p99": 99.0}
 # OpenSim's inverse kinematics of one arm (evaluation.opensim_arm), when its wheel is installed.
@@ -109,29 +109,37 @@ def _accuracy(metrics, names) -> Dict[str, dict]:
     return out
 
 
-def bench_recording(path: Path, repeats: int = REPEATS, progress: Callable[[str], None] = lambda m: None) -> dict:
-    """One recording's entry of the JSON: every stream's cost, and its accuracy with a reference."""
+def recording_label(name: str, body_id: Optional[int]) -> str:
+    """A recording's name in the harness's output, with the body of a file of several."""
+    return name if body_id is None else f"{name} body {body_id}"
+
+
+def bench_recording(path: Path, repeats: int = REPEATS, progress: Callable[[str], None] = lambda m: None,
+                    body_id: Optional[int] = None) -> dict:
+    """One recording's entry of the JSON: every stream's cost, and its accuracy with a reference.
+    ``body_id``: the body of an Azure Kinect file that holds several."""
     import numpy as np
 
     import kinfilter
     from kinfilter.evaluation import ablation, experiment1, opensim_arm
     from kinfilter.evaluation.streams import Stream, all_streams
 
-    recording = kinfilter.read(path)
+    recording = kinfilter.read(path, body_id=body_id)
     if recording.profile is None:
         raise ValueError(f"{str(path)!r}: expected a tracker recording with a skeleton profile, got none")
-    progress(f"[{path.name}] filtering every stream once (their outputs, and a warm-up)")
+    label = recording_label(path.name, body_id)
+    progress(f"[{label}] filtering every stream once (their outputs, and a warm-up)")
     streams = all_streams(recording)
     timers = _timers(recording, streams)
     if opensim_arm.available() and set(opensim_arm.TORSO + opensim_arm.ARM) <= set(recording.joint_names):
-        progress(f"[{path.name}] OpenSim: the right arm's inverse kinematics (a warm-up pass)")
+        progress(f"[{label}] OpenSim: the right arm's inverse kinematics (a warm-up pass)")
         arm_ik = opensim_arm.ArmIK(recording)
         streams[OPENSIM_STREAM] = Stream(arm_ik.run()[0], None, opensim_arm.DESCRIPTION)
         timers[OPENSIM_STREAM] = lambda: (arm_ik.run()[1], 0.0)
     samples: Dict[str, list] = {name: [] for name in timers}
     learner_ns: Dict[str, list] = {name: [] for name in timers}
     for repeat in range(repeats):
-        progress(f"[{path.name}] timing: repeat {repeat + 1} of {repeats}, {len(timers)} streams in turn")
+        progress(f"[{label}] timing: repeat {repeat + 1} of {repeats}, {len(timers)} streams in turn")
         for name, run in timers.items():
             frame_ns, learning_ns = run()
             samples[name].extend(frame_ns)
@@ -155,11 +163,11 @@ def bench_recording(path: Path, repeats: int = REPEATS, progress: Callable[[str]
         entry["accuracy"] = None
     reference = reference_of(path)
     if reference is not None:
-        progress(f"[{path.name}] Experiment 1 against {reference.name}")
+        progress(f"[{label}] Experiment 1 against {reference.name}")
         metrics = experiment1.run(recording, kinfilter.read(reference), streams).metrics
         for name, accuracy in _accuracy(metrics, list(out_streams)).items():
             out_streams[name]["accuracy"] = accuracy
-    return {"recording": path.name, "profile": recording.profile, "frames": frames,
+    return {"recording": path.name, "body_id": body_id, "profile": recording.profile, "frames": frames,
             "reference": None if reference is None else reference.name, "streams": out_streams}
 
 
@@ -178,14 +186,25 @@ def _cpuinfo() -> List[str]:
         return []
 
 
-def bench(paths: List[Path], repeats: int = REPEATS, progress: Callable[[str], None] = lambda m: None) -> dict:
-    """The harness's JSON document for these recordings."""
+def bench(paths: List[Path], repeats: int = REPEATS, progress: Callable[[str], None] = lambda m: None,
+          body_id: Optional[int] = None) -> dict:
+    """The harness's JSON document for these recordings: an entry for each, or, for an Azure
+    Kinect file of several bodies, for each body (only ``body_id``'s, when given)."""
     from kinfilter.evaluation import ablation
+    from kinfilter.formats import body_ids
 
     if repeats < 1:
         raise ValueError(f"repeats: expected at least 1, got {repeats}")
+    entries = []
+    for path in paths:
+        try:
+            several = body_ids(path) if body_id is None else []
+        except (ValueError, OSError):
+            several = []  # the reader says what is wrong with the file
+        for body in several if len(several) > 1 else [body_id]:
+            entries.append(bench_recording(path, repeats, progress, body))
     return {"schema": SCHEMA, "machine": machine(), "repeats": repeats, "default_stream": ablation.DEFAULT_STREAM,
-            "recordings": [bench_recording(p, repeats, progress) for p in paths]}
+            "recordings": entries}
 
 
 def table(document: dict) -> str:
@@ -195,7 +214,8 @@ def table(document: dict) -> str:
               f"{'x default':>10s}{'arm cm':>8s}{'R arm cm':>9s}{'err x raw':>10s}{'jit x raw':>10s}{'lag ms':>8s}")
     for entry in document["recordings"]:
         reference = entry["reference"] or "no reference"
-        lines += [f"{entry['recording']} ({entry['frames']} frames, {entry['profile']}; {reference})", header]
+        name = recording_label(entry["recording"], entry["body_id"])
+        lines += [f"{name} ({entry['frames']} frames, {entry['profile']}; {reference})", header]
         for name, s in entry["streams"].items():
             cells = (f"{name:28s}{s['frame_us']['median']:>10.2f}{s['frame_us']['p90']:>9.2f}"
                      f"{s['frame_us']['p99']:>9.2f}{s['learner_us_per_frame']:>9.2f}{s['frames_per_s']:>11,.0f}"
@@ -212,11 +232,14 @@ def table(document: dict) -> str:
 
 
 def add_command(commands) -> None:
-    """``kinfilter bench [RECORDING...] [--repeats N] [--json FILE]``."""
+    """``kinfilter bench [RECORDING...] [--repeats N] [--json FILE] [--body ID]``."""
+    from kinfilter.cli_filter import add_body_option
+
     command = commands.add_parser("bench", help="every stream's cost per frame, and its accuracy with a reference")
     command.add_argument("recordings", nargs="*", help="tracker recordings (default: the bundled KERAAL trials)")
     command.add_argument("--repeats", type=int, default=REPEATS, help="interleaved passes (default: %(default)s)")
     command.add_argument("--json", help="also write the figures to this JSON file")
+    add_body_option(command, "time (default: each of them)")
     command.set_defaults(run=_run)
 
 
@@ -224,7 +247,7 @@ def _run(args: argparse.Namespace) -> int:
     from kinfilter.cli import _progress
 
     paths = [Path(p) for p in args.recordings] or default_recordings()
-    document = bench(paths, args.repeats, _progress)
+    document = bench(paths, args.repeats, _progress, args.body)
     print(table(document))
     if args.json is not None:
         Path(args.json).write_text(json.dumps(document, indent=1) + "\n")

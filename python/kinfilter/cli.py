@@ -93,7 +93,8 @@ def _calibrate(args: argparse.Namespace) -> int:
     from kinfilter.config import Config
     from kinfilter.performer import calibrate
 
-    learned = calibrate(args.recording, args.out, args.profile, None if args.config is None else Config.load(args.config))
+    learned = calibrate(args.recording, args.out, args.profile, None if args.config is None else Config.load(args.config),
+                        body_id=args.body)
     print(f"{args.recording} -> {args.out} ({learned.profile.name}, height {learned.height.height_m:.3f} m "
           f"from {learned.height.source})")
     return 0
@@ -142,7 +143,7 @@ def _eval_all(args: argparse.Namespace) -> int:
 def _view(args: argparse.Namespace) -> int:
     from kinfilter.view import view_recording
 
-    saved = view_recording(args.recording, filtered=args.filtered, shapes=args.shapes, save=args.save)
+    saved = view_recording(args.recording, filtered=args.filtered, shapes=args.shapes, save=args.save, body_id=args.body)
     print(f"saved {saved}: open it with `rerun {saved}`" if saved else "sent to the Rerun viewer")
     return 0
 
@@ -179,6 +180,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     calibration.add_argument("--out", required=True, help="the performer file to write (TOML)")
     calibration.add_argument("--profile", help="skeleton profile when the input does not say")
     calibration.add_argument("--config", help="a TOML configuration (kinfilter config --toml writes one to edit)")
+    cli_filter.add_body_option(calibration, "calibrate")
     calibration.set_defaults(run=_calibrate)
     demo = commands.add_parser("demo", help="Experiment 1 on the bundled KERAAL trial, with its report")
     demo.add_argument("--out", default="kinfilter-demo-report", type=_report_folder,
@@ -205,6 +207,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     view.add_argument("--filtered", action="store_true", help="also filter it and show both")
     view.add_argument("--shapes", action="store_true", help="with the filtered poses' self-collision shapes")
     view.add_argument("--save", metavar="OUT.rrd", help="write a .rrd file instead of opening a viewer")
+    cli_filter.add_body_option(view, "show")
     view.set_defaults(run=_view)
     cli_capture.add_command(commands)
     cli_live.add_command(commands)

@@ -165,6 +165,11 @@ def _rate_hz(text: str) -> float:
         raise argparse.ArgumentTypeError(f"expected a rate in Hz, got {text!r}") from None
 
 
+def add_body_option(command, what: str) -> None:
+    """``--body ID``: one body of an Azure Kinect file that holds several (``read(body_id=)``)."""
+    command.add_argument("--body", type=int, metavar="ID", help=f"the body of an Azure Kinect file with several to {what}")
+
+
 def add_command(commands) -> None:
     """``kinfilter filter IN... --out OUT [--format F] [--jobs N] ...``."""
     from kinfilter.cli import count_of
@@ -185,7 +190,7 @@ def add_command(commands) -> None:
                          help="resample the filtered poses to this rate (default: one pose per input frame)")
     command.add_argument("--unit", metavar="UNIT",
                          help=f"a BVH file's unit: {', '.join(UNITS_M)} or metres (default: from the skeleton's size)")
-    command.add_argument("--body", type=int, metavar="ID", help="the body to filter in an Azure Kinect file with several")
+    add_body_option(command, "filter (default: each of them, into its own output)")
     command.add_argument("--view", action="store_true",
                          help="also save a Rerun recording of raw and filtered skeletons beside each output (.rrd)")
     command.add_argument("--jobs", type=count_of("process", "processes"), default=1, metavar="N", help="processes for several recordings")

@@ -53,10 +53,11 @@ def save_performer(path: Union[str, Path], filter: Filter) -> Path:
 
 
 def calibrate(recording: Union[str, Path], out: Union[str, Path], profile: Optional[str] = None,
-              config: Optional[Config] = None) -> Filter:
+              config: Optional[Config] = None, *, body_id: Optional[int] = None) -> Filter:
     """Filters ``recording`` with learning and saves the performer it learned at ``out``; the
-    filter, which holds what it learned."""
-    data = read(recording)
+    filter, which holds what it learned. ``body_id``: the body of an Azure Kinect file that holds
+    several."""
+    data = read(recording, body_id=body_id)
     try:
         profile = data.profile_for(profile)
     except ValueError as error:  # its message is about the joints; say whose

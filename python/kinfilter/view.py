@@ -240,21 +240,23 @@ def has_display() -> bool:
 
 
 def view_recording(path, *, filtered: bool = False, shapes: bool = False, save: Optional[Path] = None,
-                   config=None, format: Optional[str] = None) -> Optional[Path]:
+                   config=None, format: Optional[str] = None, body_id: Optional[int] = None) -> Optional[Path]:
     """Shows a tracker recording in Rerun: its raw skeleton and, with ``filtered``, kinfilter's
     output of it (``kinfilter.Filter(profile, config).filter_sequence``). With ``save``, or
     without a display (then ``<recording name>.rrd`` in the working folder), the recording goes
     to that ``.rrd`` file and its path is returned; else a viewer is spawned and None returned.
-    ``shapes`` adds the filtered poses' self-collision shapes (it implies ``filtered``)."""
+    ``shapes`` adds the filtered poses' self-collision shapes (it implies ``filtered``); ``body_id``
+    picks the body of an Azure Kinect file that holds several (its default file is then
+    ``<recording name>.body<ID>.rrd``)."""
     from kinfilter.filter import Filter
     from kinfilter.formats import read
 
     filtered = filtered or shapes
-    recording = read(path, format=format)
+    recording = read(path, format=format, body_id=body_id)
     if recording.profile is None:
         raise ValueError(f"path: {str(path)!r} holds no tracker skeleton (no kinfilter profile), nothing to view")
     if save is None and not has_display():
-        save = Path(Path(path).stem + ".rrd")
+        save = Path(Path(path).stem + ("" if body_id is None else f".body{body_id}") + ".rrd")
     f = Filter(recording.profile, config) if filtered else None
     trajectory = None if f is None else f.filter_sequence(recording.positions, recording.confidence,
                                                            recording.timestamps)
@@ -262,7 +264,8 @@ def view_recording(path, *, filtered: bool = False, shapes: bool = False, save: 
     if shapes:
         model = _core.BodyModel.from_lengths(trajectory.bone_lengths[0].tolist())
         collision = _core.SelfCollision(_core.profile(recording.profile), model, f.config.core().collision)
-    return log_recording(recording, trajectory, f"kinfilter view {Path(path).name}", save=save, collision=collision)
+    title = f"kinfilter view {Path(path).name}" + ("" if body_id is None else f" body {body_id}")
+    return log_recording(recording, trajectory, title, save=save, collision=collision)
 
 
 def log_recording(recording, trajectory=None, name: str = "kinfilter", *, save: Optional[Path] = None,

@@ -15,7 +15,7 @@ from kinfilter.cli import main
 import kinfilter
 from kinfilter.evaluation import experiment1, opensim_arm, peers, streams  # noqa: F401  experiment1 first: streams needs it
 
-from conftest import keraal_kinect_path
+from conftest import DATA, keraal_kinect_path
 
 NUMBER = (int, float)
 # The document's schema: a key's type, or a nested schema; the streams map every stream's name to
@@ -26,7 +26,7 @@ ACCURACY_SCHEMA = {"arm_error_cm": NUMBER, "right_arm_error_cm": NUMBER, "error_
 STREAM_SCHEMA = {"description": str, "frame_us": FRAME_FIGURES, "learner_us_per_frame": NUMBER,
                  "frames_per_s": NUMBER, "ratio_to_default": {**FRAME_FIGURES, "frames_per_s": NUMBER},
                  "accuracy": (type(None), ACCURACY_SCHEMA)}
-RECORDING_SCHEMA = {"recording": str, "profile": str, "frames": int, "reference": (type(None), str), "streams": dict}
+RECORDING_SCHEMA = {"recording": str, "body_id": (type(None), int), "profile": str, "frames": int, "reference": (type(None), str), "streams": dict}
 DOCUMENT_SCHEMA = {"schema": str, "machine": {"cpu": str, "cores": int, "system": str, "python": str, "kinfilter": str},
                    "repeats": int, "default_stream": str, "recordings": list}
 
@@ -110,6 +110,26 @@ def test_bench_without_a_reference_or_opensim_times_the_rest(tmp_path, capsys, m
     assert main(["bench", str(lone), "--repeats", "1"]) == 0
     out = capsys.readouterr().out
     assert "no reference" in out and "holt_kinect_sdk" in out and bench.OPENSIM_STREAM not in out
+
+
+def test_bench_times_each_body_of_a_file_of_several_or_the_one_named(tmp_path, capsys):
+    several = DATA / "azure_kinect" / "azure_offline_processor.json"
+    out = tmp_path / "bench.json"
+    assert main(["bench", str(several), "--repeats", "1", "--json", str(out)]) == 0
+    entries = json.loads(out.read_text())["recordings"]
+    for entry in entries:
+        _check(entry, RECORDING_SCHEMA, "recording")
+    frames = {body: len(kinfilter.read(several, body_id=body).timestamps) for body in (1, 2)}
+    assert [(e["recording"], e["body_id"], e["frames"]) for e in entries] == [
+        (several.name, body, frames[body]) for body in (1, 2)]
+    assert f"{several.name} body 2 ({frames[2]} frames, azure_kinect; no reference)" in capsys.readouterr().out
+    assert main(["bench", str(several), "--repeats", "1", "--body", "2", "--json", str(out)]) == 0
+    assert [e["body_id"] for e in json.loads(out.read_text())["recordings"]] == [2]
+    # --body names a body of the file, and applies to Azure Kinect files only.
+    assert main(["bench", str(several), "--repeats", "1", "--body", "7"]) == 2
+    assert "7" in capsys.readouterr().err
+    assert main(["bench", str(keraal_kinect_path("CTK")), "--repeats", "1", "--body", "1"]) == 2
+    assert "body_id: applies to" in capsys.readouterr().err
 
 
 def test_bench_errors_name_the_argument(tmp_path, capsys):

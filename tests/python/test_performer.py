@@ -11,7 +11,7 @@ import kinfilter
 from kinfilter import _core
 from kinfilter.cli import main
 
-from conftest import REPO, keraal_kinect_path
+from conftest import DATA, REPO, keraal_kinect_path
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -121,6 +121,22 @@ def test_save_performer_needs_a_filter_that_learned(tmp_path):
     with pytest.raises(ValueError, match="filter: expected a kinfilter.Filter that learns"):
         kinfilter.save_performer(tmp_path / "p.toml", kinfilter.Filter("kinect_v2", learn=False))
     assert not any(tmp_path.iterdir())
+
+
+def test_calibrate_body_learns_the_named_body_of_a_file_of_several(tmp_path, capsys):
+    several = DATA / "azure_kinect" / "azure_offline_processor.json"
+    assert main(["calibrate", str(several), "--out", str(tmp_path / "p.toml")]) == 2
+    assert "holds bodies [1, 2]; pass body_id= (--body) one of them" in capsys.readouterr().err
+    lengths = {}
+    for body in (1, 2):
+        out = tmp_path / f"body{body}.toml"
+        assert main(["calibrate", str(several), "--out", str(out), "--body", str(body)]) == 0
+        recording = kinfilter.read(several, body_id=body)
+        learned = kinfilter.Filter(recording.profile)
+        learned.filter_sequence(recording.positions, recording.confidence, recording.timestamps)
+        lengths[body] = _core.load_performer(str(out)).model.bone_lengths_m
+        assert dict(zip(kinfilter.Filter.bone_names, lengths[body])) == learned.bone_lengths
+    assert lengths[1] != lengths[2]  # two performers, each learned from its own body
 
 
 def test_calibrate_errors_are_one_line_naming_the_file(tmp_path, capsys):

@@ -160,6 +160,23 @@ def test_without_a_display_view_saves_the_raw_skeleton_beside_the_working_folder
     assert list(static["/skeleton/raw"]["Points3D:labels"]) == list(_core.profile("kinect_v2").joint_names)
 
 
+def test_view_body_shows_the_named_body_of_a_file_of_several(tmp_path, monkeypatch, capsys):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    monkeypatch.chdir(tmp_path)
+    several = DATA / "azure_kinect" / "azure_offline_processor.json"
+    assert main(["view", str(several)]) == 2
+    assert "holds bodies [1, 2]; pass body_id= (--body) one of them" in capsys.readouterr().err
+    for body in (1, 2):
+        assert main(["view", str(several), "--body", str(body)]) == 0
+        saved = tmp_path / f"{several.stem}.body{body}.rrd"
+        assert f"saved {saved.name}" in capsys.readouterr().out
+        frames, positions = stacked(read_rrd(saved)[0]["/skeleton/raw"]["Points3D:positions"])
+        expected = kinfilter.read(several, body_id=body)
+        np.testing.assert_array_equal(frames, np.arange(len(expected.timestamps)))
+        np.testing.assert_allclose(positions, expected.positions, rtol=0, atol=POSITION_TOLERANCE_M)
+
+
 def test_a_recording_with_no_tracker_skeleton_is_an_error_naming_it(tmp_path, capsys):
     targets = DATA / "keraal" / "G3-Vicon-CTK-P1T1-Unknown-C-0.txt"  # rigid-body targets, no joints
     assert main(["view", str(targets), "--save", str(tmp_path / "x.rrd")]) == 2
