@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 from kinfilter import bench
+from kinfilter.formats import body_label
 
 HARNESS_COMMAND = ".venv/bin/kinfilter bench --json benchmarks/bench.json"
 CPP_COMMAND = ("build/cpp/benchmarks/cpp/bench_filter --benchmark_min_time=0.5 --benchmark_repetitions=5 \\\n"
@@ -42,7 +43,7 @@ def harness(document: dict) -> list:
              "of the arm joints and of the right arm (the one OpenSim models), the mean arm-joint error and the "
              "jitter (acceleration error) as ratios to the raw tracker's, and the lag added to raw.", ""]
     for entry in document["recordings"]:
-        lines += [f"### {bench.recording_label(entry['recording'], entry['body_id'])} ({entry['frames']} frames, against {entry['reference'] or 'no reference'})",
+        lines += [f"### {body_label(entry['recording'], entry['body_id'])} ({entry['frames']} frames, against {entry['reference'] or 'no reference'})",
                   "", "| stream | median us | p90 us | p99 us | learn us | frames/s | x default | arm cm | right arm cm "
                   "| error x raw | jitter x raw | lag ms |", "|---|" + "---:|" * 11]
         for name, s in entry["streams"].items():
@@ -77,7 +78,7 @@ def goals(document: dict) -> list:
                      f"{times:.0f}: {'met' if times >= OPENSIM_GOAL else 'missed'}"]
         peers = [_number(streams[p]["frame_us"]["median"]) for p in PEERS]
         holt = streams["holt_kinect_sdk"]["frame_us"]["median"]
-        lines.append("| " + " | ".join([bench.recording_label(entry["recording"], entry["body_id"]), _number(ours), *cells, *peers, _number(ours - holt)]) + " |")
+        lines.append("| " + " | ".join([body_label(entry["recording"], entry["body_id"]), _number(ours), *cells, *peers, _number(ours - holt)]) + " |")
     return lines + [""]
 
 

@@ -109,11 +109,6 @@ def _accuracy(metrics, names) -> Dict[str, dict]:
     return out
 
 
-def recording_label(name: str, body_id: Optional[int]) -> str:
-    """A recording's name in the harness's output, with the body of a file of several."""
-    return name if body_id is None else f"{name} body {body_id}"
-
-
 def bench_recording(path: Path, repeats: int = REPEATS, progress: Callable[[str], None] = lambda m: None,
                     body_id: Optional[int] = None) -> dict:
     """One recording's entry of the JSON: every stream's cost, and its accuracy with a reference.
@@ -123,11 +118,12 @@ def bench_recording(path: Path, repeats: int = REPEATS, progress: Callable[[str]
     import kinfilter
     from kinfilter.evaluation import ablation, experiment1, opensim_arm
     from kinfilter.evaluation.streams import Stream, all_streams
+    from kinfilter.formats import body_label
 
     recording = kinfilter.read(path, body_id=body_id)
     if recording.profile is None:
         raise ValueError(f"{str(path)!r}: expected a tracker recording with a skeleton profile, got none")
-    label = recording_label(path.name, body_id)
+    label = body_label(path.name, body_id)
     progress(f"[{label}] filtering every stream once (their outputs, and a warm-up)")
     streams = all_streams(recording)
     timers = _timers(recording, streams)
@@ -191,17 +187,13 @@ def bench(paths: List[Path], repeats: int = REPEATS, progress: Callable[[str], N
     """The harness's JSON document for these recordings: an entry for each, or, for an Azure
     Kinect file of several bodies, for each body (only ``body_id``'s, when given)."""
     from kinfilter.evaluation import ablation
-    from kinfilter.formats import body_ids
+    from kinfilter.formats import several_bodies
 
     if repeats < 1:
         raise ValueError(f"repeats: expected at least 1, got {repeats}")
     entries = []
     for path in paths:
-        try:
-            several = body_ids(path) if body_id is None else []
-        except (ValueError, OSError):
-            several = []  # the reader says what is wrong with the file
-        for body in several if len(several) > 1 else [body_id]:
+        for body in (several_bodies(path) if body_id is None else []) or [body_id]:
             entries.append(bench_recording(path, repeats, progress, body))
     return {"schema": SCHEMA, "machine": machine(), "repeats": repeats, "default_stream": ablation.DEFAULT_STREAM,
             "recordings": entries}
@@ -209,13 +201,15 @@ def bench(paths: List[Path], repeats: int = REPEATS, progress: Callable[[str], N
 
 def table(document: dict) -> str:
     """The terminal table: one block per recording, one row per stream."""
+    from kinfilter.formats import body_label
+
     lines = []
     header = (f"{'stream':28s}{'median us':>10s}{'p90 us':>9s}{'p99 us':>9s}{'learn us':>9s}{'frames/s':>11s}"
               f"{'x default':>10s}{'arm cm':>8s}{'R arm cm':>9s}{'err x raw':>10s}{'jit x raw':>10s}{'lag ms':>8s}")
     for entry in document["recordings"]:
         reference = entry["reference"] or "no reference"
-        name = recording_label(entry["recording"], entry["body_id"])
-        lines += [f"{name} ({entry['frames']} frames, {entry['profile']}; {reference})", header]
+        title = body_label(entry["recording"], entry["body_id"])
+        lines += [f"{title} ({entry['frames']} frames, {entry['profile']}; {reference})", header]
         for name, s in entry["streams"].items():
             cells = (f"{name:28s}{s['frame_us']['median']:>10.2f}{s['frame_us']['p90']:>9.2f}"
                      f"{s['frame_us']['p99']:>9.2f}{s['learner_us_per_frame']:>9.2f}{s['frames_per_s']:>11,.0f}"

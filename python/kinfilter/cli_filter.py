@@ -34,13 +34,10 @@ def _filter_file(job: _Job) -> Tuple[str, str, str]:
     id, retired and restarted by its rules) and gives one output per id:
     ``<target>.body<ID>.<format>``."""
     import kinfilter
-    from kinfilter.formats import body_ids, read_bodies
+    from kinfilter.formats import body_path, read_bodies, several_bodies
     from kinfilter.multi import interleave
 
-    try:
-        several = job.body_id is None and len(body_ids(job.source, job.input_format)) > 1
-    except (ValueError, OSError):
-        several = False  # the reader says what is wrong with the file, below
+    several = job.body_id is None and bool(several_bodies(job.source, job.input_format))
     try:
         config = kinfilter.Config() if job.config_path is None else kinfilter.Config.load(job.config_path)
         if job.output_rate_hz is not None:
@@ -53,8 +50,7 @@ def _filter_file(job: _Job) -> Tuple[str, str, str]:
         profile = first.profile_for(job.profile)
         if several:
             trajectories = kinfilter.MultiFilter(profile, config).filter_sequence(*interleave(recordings))
-            targets = {body: job.target.with_name(f"{job.target.stem}.body{body}{job.target.suffix}")
-                       for body in trajectories}
+            targets = {body: body_path(job.target, body) for body in trajectories}
         else:
             trajectories = {None: kinfilter.Filter(profile, config).filter_sequence(
                 first.positions, first.confidence, first.timestamps)}

@@ -105,7 +105,7 @@ class _Outputs:
 
     def finish(self, held: Dict[int, Trajectory]) -> List[Path]:
         """Adds the poses the filters held back and writes the output file(s); their paths."""
-        from kinfilter.formats import write
+        from kinfilter.formats import body_path, write
 
         if self.stream is not None:
             self.stream.flush()
@@ -129,8 +129,7 @@ class _Outputs:
             (trajectory,) = trajectories.values()
             return [write(self.out, trajectory, self.profile.name)]
         # As `kinfilter filter` names a file of several bodies' outputs.
-        return [write(self.out.with_name(f"{self.out.stem}.body{body_id}{self.out.suffix}"), t, self.profile.name)
-                for body_id, t in trajectories.items()]
+        return [write(body_path(self.out, body_id), t, self.profile.name) for body_id, t in trajectories.items()]
 
 
 @dataclasses.dataclass(frozen=True)

@@ -249,14 +249,16 @@ def view_recording(path, *, filtered: bool = False, shapes: bool = False, save: 
     picks the body of an Azure Kinect file that holds several (its default file is then
     ``<recording name>.body<ID>.rrd``)."""
     from kinfilter.filter import Filter
-    from kinfilter.formats import read
+    from kinfilter.formats import body_label, body_path, read
 
     filtered = filtered or shapes
     recording = read(path, format=format, body_id=body_id)
     if recording.profile is None:
         raise ValueError(f"path: {str(path)!r} holds no tracker skeleton (no kinfilter profile), nothing to view")
     if save is None and not has_display():
-        save = Path(Path(path).stem + ("" if body_id is None else f".body{body_id}") + ".rrd")
+        save = Path(Path(path).stem + ".rrd")
+        if body_id is not None:
+            save = body_path(save, body_id)
     f = Filter(recording.profile, config) if filtered else None
     trajectory = None if f is None else f.filter_sequence(recording.positions, recording.confidence,
                                                            recording.timestamps)
@@ -264,8 +266,8 @@ def view_recording(path, *, filtered: bool = False, shapes: bool = False, save: 
     if shapes:
         model = _core.BodyModel.from_lengths(trajectory.bone_lengths[0].tolist())
         collision = _core.SelfCollision(_core.profile(recording.profile), model, f.config.core().collision)
-    title = f"kinfilter view {Path(path).name}" + ("" if body_id is None else f" body {body_id}")
-    return log_recording(recording, trajectory, title, save=save, collision=collision)
+    return log_recording(recording, trajectory, f"kinfilter view {body_label(Path(path).name, body_id)}", save=save,
+                         collision=collision)
 
 
 def log_recording(recording, trajectory=None, name: str = "kinfilter", *, save: Optional[Path] = None,

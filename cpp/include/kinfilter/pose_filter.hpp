@@ -369,8 +369,8 @@ class PoseFilter {
   // The joints the neck test moves with the head (head_joints), and the limbs' end joints.
   std::vector<int> head_joints_;
   JointMask end_joints_;
-  // solve_keyframe's working copies of one frame, kept so that each frame reuses their storage:
-  // scratch, never state.
+  // solve_keyframe's working copies of one frame, and the keyframes the windows dropped, kept so
+  // that each frame reuses their storage: scratch, never state.
   struct FrameScratch {
     PositionsMatrix positions, gated;
     ConfidenceVector confidence;

@@ -102,6 +102,26 @@ def body_ids(path: Union[str, Path], format: Optional[str] = None) -> List[int]:
     return listing[name](path) if name in listing else []
 
 
+def several_bodies(path: Union[str, Path], format: Optional[str] = None) -> List[int]:
+    """body_ids() of a file that holds more than one body, else empty: also when the file cannot
+    be listed, which its reader then reports."""
+    try:
+        ids = body_ids(path, format)
+    except (ValueError, OSError):
+        return []
+    return ids if len(ids) > 1 else []
+
+
+def body_path(path: Path, body_id: int) -> Path:
+    """Where one body's file of a multi-body recording goes: ``<stem>.body<ID><suffix>`` beside ``path``."""
+    return path.with_name(f"{path.stem}.body{body_id}{path.suffix}")
+
+
+def body_label(name: str, body_id: Optional[int]) -> str:
+    """A recording's name in messages and tables, with the body of a file of several."""
+    return name if body_id is None else f"{name} body {body_id}"
+
+
 def read_bodies(path: Union[str, Path], format: Optional[str] = None) -> Dict[int, Recording]:
     """Every body of a multi-body file (Azure Kinect CSV or JSON) by id, each read as ``read``
     with its ``body_id`` reads it; ``kinfilter.multi.interleave`` makes them one tracker stream
