@@ -17,20 +17,35 @@ namespace {
 
 using Mesh = fcl::BVHModel<fcl::OBBRSSd>;
 
-template <typename Shape, typename... Args>
-GeometryPtr make_geometry(Args... args) {
-  auto g = std::make_shared<Shape>(args...);
-  g->computeLocalAABB();
-  return g;
+// A default shape's local box about its origin, as FCL's computeLocalAABB makes it: set here,
+// since the call into FCL costs several times the arithmetic, and while the learner learns both
+// models take new sizes every frame.
+void set_local_box(Geometry& g, const Vec3& half, double radius) {
+  g.aabb_local.max_ = half;
+  g.aabb_local.min_ = -half;
+  g.aabb_center.setZero();
+  g.aabb_radius = radius;
 }
 
-// The sizes of the default shapes, as their constructors take them.
-void set_size(fcl::Sphered& sphere, double radius) { sphere.radius = radius; }
+// The sizes of the default shapes, as their constructors take them, and their local boxes.
+void set_size(fcl::Sphered& sphere, double radius) {
+  sphere.radius = radius;
+  set_local_box(sphere, Vec3::Constant(radius), radius);
+}
 void set_size(fcl::Capsuled& capsule, double radius, double length) {
   capsule.radius = radius;
   capsule.lz = length;
+  const Vec3 half(radius, radius, 0.5 * length + radius);
+  set_local_box(capsule, half, half.norm());
 }
-void set_size(fcl::Boxd& box, double x, double y, double z) { box.side = fcl::Vector3d(x, y, z); }
+void set_size(fcl::Boxd& box, double x, double y, double z) { set_box_size(box, Vec3(x, y, z)); }
+
+template <typename Shape, typename... Args>
+GeometryPtr make_geometry(Args... args) {
+  auto g = std::make_shared<Shape>(args...);
+  set_size(*g, args...);
+  return g;
+}
 
 // A default shape at a new size: in place when no other model or scene holds it (while the
 // learner learns, the lengths move every frame, and the smoother sets its keyframe's for its
@@ -42,12 +57,16 @@ void reshape(GeometryPtr& g, Args... args) {
     return;
   }
   // Made non-const by make_geometry, and held by this pointer alone.
-  Shape& shape = const_cast<Shape&>(static_cast<const Shape&>(*g));
-  set_size(shape, args...);
-  shape.computeLocalAABB();
+  set_size(const_cast<Shape&>(static_cast<const Shape&>(*g)), args...);
 }
 
 }  // namespace
+
+void set_box_size(fcl::Boxd& box, const Vec3& side) {
+  box.side = side;
+  const Vec3 half = 0.5 * side;
+  set_local_box(box, half, half.norm());
+}
 
 const std::array<std::string, kSegmentCount>& segment_names() {
   static const std::array<std::string, kSegmentCount> names{

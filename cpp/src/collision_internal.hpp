@@ -85,6 +85,10 @@ struct LocalBox {
 
 LocalBox local_box(const Geometry& g);
 
+// A box's sides and its local box (collision.cpp): a torso box takes its pose's height in every
+// scene.
+void set_box_size(fcl::Box<double>& box, const Vec3& side);
+
 // A default sphere or limb capsule: the points within `radius` of the segment [from, to] (a
 // sphere's is a point).
 struct Swept {

@@ -162,13 +162,9 @@ void SelfCollision::scene(const PositionsMatrix& positions, CollisionScene& reus
     s->segments[kTorso] = P::place(m.mesh[kTorso].get(), torso);
   } else {
     const double height = (t.neck - t.pelvis).norm();
-    const fcl::Vector3d side(2.0 * m.trunk_half_width, 2.0 * m.radius[kTorso], std::max(height, 1e-6));
-    if (s->torso_box) {
-      s->torso_box->side = side;
-    } else {
-      s->torso_box = std::make_unique<fcl::Boxd>(side);
-    }
-    s->torso_box->computeLocalAABB();
+    const Vec3 side(2.0 * m.trunk_half_width, 2.0 * m.radius[kTorso], std::max(height, 1e-6));
+    if (!s->torso_box) s->torso_box = std::make_unique<fcl::Boxd>(side);
+    set_box_size(*s->torso_box, side);
     fcl::Transform3d tf = torso;
     tf.translation() += 0.5 * height * t.up;
     s->segments[kTorso] = P::place(s->torso_box.get(), tf);

@@ -74,9 +74,11 @@ bool CollisionScene::push_out(Segment moving, Vec3& point, const PositionsMatrix
     }
     // Out of another limb's capsule (a hand the tracker puts inside a thigh): radially, to the
     // nearest side, which is the side it came from when it moves less than a radius a frame.
-    for (int other = 3; other < kSegmentCount; ++other) {
+    // The limb segments the scene holds (the bits of `present` above the pelvis's).
+    for (std::uint32_t bits = s.present & ((1u << kSegmentCount) - (1u << (kPelvis + 1))); bits != 0; bits &= bits - 1) {
+      const int other = __builtin_ctz(bits);
       const auto& placed = s.segments[other];
-      if (!placed || placed->radius < 0.0 || !s.checked[mover][other]) continue;
+      if (placed->radius < 0.0 || !s.checked[mover][other]) continue;
       const double r = placed->radius + reach;
       // Outside the capsule's box grown by the reach, the point is out of the grown capsule.
       if ((point.array() < placed->lo.array() - reach).any() || (point.array() > placed->hi.array() + reach).any()) {

@@ -174,10 +174,10 @@ bool sides_swapped(const SkeletonProfile& profile, Limb left_limb, Limb right_li
   return exchanged + margin_m < kept;
 }
 
-JointMask repair_side_swaps(const SkeletonProfile& profile, const TrustConfig& config,
-                            const PositionsMatrix& previous, PositionsMatrix& observed,
-                            Eigen::VectorXd& confidence, JointMask& usable) {
-  JointMask swapped(profile.joint_count(), 0);
+void repair_side_swaps(const SkeletonProfile& profile, const TrustConfig& config,
+                       const PositionsMatrix& previous, PositionsMatrix& observed,
+                       Eigen::VectorXd& confidence, JointMask& usable, JointMask& swapped) {
+  swapped.assign(profile.joint_count(), 0);
   // Each left limb with its right: the arms, then the legs.
   for (const Limb left : {Limb::arm_left, Limb::leg_left}) {
     const Limb right = opposite(left);
@@ -194,16 +194,14 @@ JointMask repair_side_swaps(const SkeletonProfile& profile, const TrustConfig& c
       swapped[j] = true;
     }
   }
-  return swapped;
 }
 
-std::vector<double> observation_trust(const SkeletonProfile& profile, const BodyModel& model,
-                                      const TrustConfig& config, const PositionsMatrix& observed,
-                                      const JointMask& usable, const SideFrame* frames,
-                                      const std::vector<std::optional<Vec3>>& previous_from_root,
-                                      const Vec3& root, double dt_s) {
-  std::vector<double> trust(profile.joint_count(), 1.0);
-  if (!config.enabled) return trust;
+void observation_trust(const SkeletonProfile& profile, const BodyModel& model, const TrustConfig& config,
+                       const PositionsMatrix& observed, const JointMask& usable, const SideFrame* frames,
+                       const std::vector<std::optional<Vec3>>& previous_from_root, const Vec3& root,
+                       double dt_s, std::vector<double>& trust) {
+  trust.assign(profile.joint_count(), 1.0);
+  if (!config.enabled) return;
   for (const Limb limb : kLimbs) {
     const int l = index_of(limb);
     const LimbJoints& j = profile.limb(limb);
@@ -240,7 +238,6 @@ std::vector<double> observation_trust(const SkeletonProfile& profile, const Body
       }
     }
   }
-  return trust;
 }
 
 }  // namespace kinfilter

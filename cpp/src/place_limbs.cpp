@@ -115,7 +115,7 @@ void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& f
   // the IK checks against is the one of the output pose.
   // Only `fit` moves the roots.
   CollisionScene* scene = nullptr;
-  PositionsMatrix rooted;
+  PositionsMatrix& rooted = scene_storage_.rooted;
   if (config_.collision.enabled && placement == Placement::fit) {
     rooted = gated;
     for (const Limb limb : kLimbs) rooted.row(profile_.limb(limb).root) = chains[index_of(limb)][0].transpose();

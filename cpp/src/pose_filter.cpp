@@ -221,8 +221,8 @@ PoseFilter::Keyframe PoseFilter::solve_keyframe(const Eigen::Ref<const Positions
 
   // A left/right swap of the tracker's is undone before anything reads the observation.
   if (config_.trust.enabled && previous) {
-    const JointMask swapped = repair_side_swaps(profile_, config_.trust, previous->positions,
-                                                positions, confidence, usable);
+    JointMask& swapped = scratch_.swapped;
+    repair_side_swaps(profile_, config_.trust, previous->positions, positions, confidence, usable, swapped);
     for (int j = 0; j < joints; ++j) {
       if (swapped[j]) k.flags[j] |= flag_swap_repaired;
     }
@@ -276,7 +276,7 @@ PoseFilter::Keyframe PoseFilter::solve_keyframe(const Eigen::Ref<const Positions
 
   // The model's trust in each observation multiplies the tracker's confidence, in the gate of
   // Eq. (1) and in the `fit` weights.
-  std::vector<double> trust;
+  std::vector<double>& trust = scratch_.trust;
   if (!config_.trust.enabled) {
     trust.assign(joints, 1.0);
   } else {
@@ -291,8 +291,8 @@ PoseFilter::Keyframe PoseFilter::solve_keyframe(const Eigen::Ref<const Positions
         previous_from_root.push_back(rejected_[j] ? std::nullopt : last_observed_from_root_[j]);
       }
     }
-    trust = observation_trust(profile_, model_, config_.trust, positions, usable,
-                              frames ? frames->side : nullptr, previous_from_root, root, dt_s);
+    observation_trust(profile_, model_, config_.trust, positions, usable, frames ? frames->side : nullptr,
+                      previous_from_root, root, dt_s, trust);
   }
   JointMask& confident = scratch_.confident;
   confident.resize(joints);

@@ -45,7 +45,8 @@ PoseFilter::Keyframe PoseFilter::smoothed_keyframe(long index) {
     times.push_back(f.t_s);
     used.push_back(&f);
   }
-  const std::vector<double> w = local_quadratic_weights(times, centre.t_s);
+  std::vector<double>& w = smoother_weights_;
+  local_quadratic_weights(times, centre.t_s, w);
   PositionsMatrix& fitted = smoother_fitted_;
   fitted = w[0] * used[0]->positions;
   for (std::size_t i = 1; i < used.size(); ++i) fitted += w[i] * used[i]->positions;

@@ -5,7 +5,7 @@
 
 namespace kinfilter {
 
-std::vector<double> local_quadratic_weights(const std::vector<double>& t_s, double t_eval_s) {
+void local_quadratic_weights(const std::vector<double>& t_s, double t_eval_s, std::vector<double>& w) {
   const int n = static_cast<int>(t_s.size());
   double reach = 0.0;
   for (const double t : t_s) reach = std::max(reach, std::abs(t - t_eval_s));
@@ -14,7 +14,7 @@ std::vector<double> local_quadratic_weights(const std::vector<double>& t_s, doub
   const int degree = std::min(2, n - 1);
   // B^T K B, B's row i being (1, u_i, u_i^2), holds the kernel's moments m_k = sum_i w_i u_i^k,
   // m_0 to m_4. Times in units of the bandwidth keep it well conditioned.
-  std::vector<double> w(n);
+  w.resize(n);
   double m[5] = {0.0, 0.0, 0.0, 0.0, 0.0};
   for (int i = 0; i < n; ++i) {
     const double u = (t_s[i] - t_eval_s) / bandwidth;
@@ -47,7 +47,6 @@ std::vector<double> local_quadratic_weights(const std::vector<double>& t_s, doub
     const double u = (t_s[i] - t_eval_s) / bandwidth;
     w[i] *= r[0] + u * (r[1] + u * r[2]);
   }
-  return w;
 }
 
 }  // namespace kinfilter

@@ -48,11 +48,17 @@ std::vector<Pose> run(PoseFilter& f, const std::vector<PositionsMatrix>& frames,
 
 }  // namespace
 
+std::vector<double> weights_at(const std::vector<double>& t_s, double t_eval_s) {
+  std::vector<double> w;
+  local_quadratic_weights(t_s, t_eval_s, w);
+  return w;
+}
+
 TEST(Smoother, WeightsReproduceAQuadraticAtUnevenTimes) {
   const std::vector<double> t = {0.0, 0.03, 0.07, 0.1, 0.13, 0.18, 0.2};
   const auto x = [](double s) { return 0.3 - 2.0 * s + 5.0 * s * s; };
   for (const double at : {0.1, 0.13, 0.2}) {
-    const std::vector<double> w = local_quadratic_weights(t, at);
+    const std::vector<double> w = weights_at(t, at);
     double value = 0.0, sum = 0.0;
     for (std::size_t i = 0; i < t.size(); ++i) {
       value += w[i] * x(t[i]);
@@ -63,8 +69,8 @@ TEST(Smoother, WeightsReproduceAQuadraticAtUnevenTimes) {
     EXPECT_NEAR(sum, 1.0, 1e-12);
   }
   // Too few samples for a quadratic: a line, then the sample itself.
-  EXPECT_NEAR(local_quadratic_weights({0.0, 0.1}, 0.1)[1], 1.0, 1e-12);
-  EXPECT_NEAR(local_quadratic_weights({0.2}, 0.2)[0], 1.0, 1e-12);
+  EXPECT_NEAR(weights_at({0.0, 0.1}, 0.1)[1], 1.0, 1e-12);
+  EXPECT_NEAR(weights_at({0.2}, 0.2)[0], 1.0, 1e-12);
 }
 
 TEST(Smoother, NoisySineKeepsItsPhaseAndLosesItsNoise) {

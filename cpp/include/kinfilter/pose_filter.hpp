@@ -349,6 +349,8 @@ class PoseFilter {
   // non-const calls reach it (filter_sequence places with a filter of its own).
   struct SceneStorage {
     std::optional<CollisionScene> scene;
+    // The trunk a `fit` scene is made of: the pose with its limb roots where the fit put them.
+    PositionsMatrix rooted;
     SceneStorage() = default;
     SceneStorage(const SceneStorage&) {}
     SceneStorage& operator=(const SceneStorage&) { return *this; }
@@ -375,16 +377,17 @@ class PoseFilter {
     PositionsMatrix positions, gated;
     ConfidenceVector confidence;
     Eigen::VectorXd weight;
-    JointMask usable, tracked, confident;
+    std::vector<double> trust;
+    JointMask usable, tracked, confident, swapped;
     std::vector<std::optional<Vec3>> previous_from_root;
     // The keyframes last dropped from keyframes_ and smoothed_, whose storage the next solved and
     // smoothed ones take over.
     Keyframe solved, smoothed;
   };
   FrameScratch scratch_;
-  // The smoother's window (times and keyframes) and its fitted and laid poses, kept so that each
-  // keyframe reuses the storage.
-  std::vector<double> smoother_times_;
+  // The smoother's window (times, keyframes and their weights) and its fitted and laid poses,
+  // kept so that each keyframe reuses the storage.
+  std::vector<double> smoother_times_, smoother_weights_;
   std::vector<const Keyframe*> smoother_keyframes_;
   PositionsMatrix smoother_fitted_, smoother_laid_;
 

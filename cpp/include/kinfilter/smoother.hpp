@@ -36,7 +36,8 @@ struct SmootherConfig {
 /// Weights w (one per sample) such that sum_i w_i x(t_i) is the value at `t_eval_s` of the
 /// local quadratic fit through samples at `t_s` (any order), each weighted by the tricube kernel
 /// of its distance from `t_eval_s` over the farthest sample's. Falls to a line or a constant
-/// when there are too few samples. The weights sum to 1. `t_s` must not be empty.
-std::vector<double> local_quadratic_weights(const std::vector<double>& t_s, double t_eval_s);
+/// when there are too few samples. The weights sum to 1. `t_s` must not be empty. Written to
+/// `weights` (the caller's storage: the smoother asks for them every frame).
+void local_quadratic_weights(const std::vector<double>& t_s, double t_eval_s, std::vector<double>& weights);
 
 }  // namespace kinfilter
