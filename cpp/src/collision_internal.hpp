@@ -121,12 +121,10 @@ struct SelfCollision::Impl {
   double radius_scale = 1.0;
   double clearance_m = 0.0;
   std::array<std::array<bool, kSegmentCount>, kSegmentCount> checked{};
-  // Whether any segment of a limb is checked against a segment, for the IK's pre-test of a
-  // whole chain (a pose only drops pairs, so this holds for every scene).
-  std::array<std::array<bool, kSegmentCount>, kLimbCount> limb_checked{};
-  // The same per shape of a scene (bit o: segment o, then the root ball of limb o - kSegmentCount,
-  // as limb_collides numbers them), less the limb's own shapes: the shapes a chain of the limb is
-  // tested against, when the scene holds them.
+  // Per limb, the shapes of a scene that some segment of the limb is checked against (bit o:
+  // segment o, then the root ball of limb o - kSegmentCount, as limb_collides numbers them), less
+  // the limb's own: the shapes a chain of the limb is tested against, when the scene holds them
+  // (a pose only drops pairs, so this holds for every scene).
   std::array<std::uint32_t, kLimbCount> limb_targets{};
 
   double height_m = 0.0;
@@ -140,7 +138,7 @@ struct SelfCollision::Impl {
   // Meshes (fcl::BVHModel<OBBRSS>), empty where the default shape stands.
   std::array<GeometryPtr, kSegmentCount> mesh;
 
-  // collision_pairs.cpp: `checked` and `limb_checked` from the config's groups.
+  // collision_pairs.cpp: `checked` and `limb_targets` from the config's groups.
   void choose_pairs(const CollisionConfig& config);
   // collision_sizing.cpp: the default shapes' sizes from the bone lengths.
   void size_shapes(const std::array<double, kBoneCount>& lengths);

@@ -34,6 +34,8 @@ void SelfCollision::Impl::choose_pairs(const CollisionConfig& config) {
     group(shank, kHead, config.leg_trunk);
     group(thigh, kHead, config.leg_trunk);
   }
+  // Whether any segment of a limb is checked against a segment.
+  std::array<std::array<bool, kSegmentCount>, kLimbCount> limb_checked{};
   for (int l = 0; l < kLimbCount; ++l) {
     for (int t = 0; t < kSegmentCount; ++t) {
       for (const int seg : kLimbSegments[l]) {

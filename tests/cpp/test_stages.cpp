@@ -46,13 +46,14 @@ std::vector<Pose> run(PoseFilter& f, const std::vector<PositionsMatrix>& frames,
   return out;
 }
 
-}  // namespace
-
+// local_quadratic_weights' weights as a value.
 std::vector<double> weights_at(const std::vector<double>& t_s, double t_eval_s) {
   std::vector<double> w;
   local_quadratic_weights(t_s, t_eval_s, w);
   return w;
 }
+
+}  // namespace
 
 TEST(Smoother, WeightsReproduceAQuadraticAtUnevenTimes) {
   const std::vector<double> t = {0.0, 0.03, 0.07, 0.1, 0.13, 0.18, 0.2};
