@@ -141,6 +141,16 @@ else()
     DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/kinfilter)
 endif()
 
+if(KINFILTER_BUILD_TESTS OR KINFILTER_BUILD_BENCHMARKS)
+  # The recordings others made, which the project never copies in: a folder laid out as
+  # kinfilter.datasets names them (the Makefile passes ../shared/data, or the folder
+  # `kinfilter data --fetch --into` filled).
+  set(KINFILTER_DATA "$ENV{KINFILTER_DATA}" CACHE PATH "Folder of the recordings the tests and benchmarks read")
+  if(NOT EXISTS "${KINFILTER_DATA}/keraal/G3-Kinect-CTK-P1T1-Unknown-C-0.txt")
+    message(FATAL_ERROR "KINFILTER_DATA: expected the recordings' folder (keraal/, azure_kinect/, cmu_mocap/), "
+                        "got '${KINFILTER_DATA}'; `kinfilter data --fetch --into FOLDER` fills one")
+  endif()
+endif()
 if(KINFILTER_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests/cpp)

@@ -1,7 +1,6 @@
-"""Draws docs/raw_vs_filtered.png, the README's picture: the bundled KERAAL Kinect v2 trial (CTK)
+"""Draws docs/raw_vs_filtered.png, the README's picture: the KERAAL Kinect v2 trial CTK
 raw and through kinfilter. Run: .venv/bin/python docs/readme_figure.py"""
 
-from importlib import resources
 from pathlib import Path
 
 import matplotlib
@@ -11,14 +10,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 import kinfilter  # noqa: E402
+from kinfilter import datasets  # noqa: E402
 from kinfilter.formats.skeletons import HIERARCHIES  # noqa: E402
 
-TRIAL = "G3-Kinect-CTK-P1T1-Unknown-C-0.txt"
-
-
 def main() -> None:
-    with resources.as_file(resources.files("kinfilter") / "data" / "keraal" / TRIAL) as path:
-        recording = kinfilter.read(path)
+    recording = kinfilter.read(datasets.keraal("Kinect", "CTK"))
     trajectory = kinfilter.Filter(recording.profile).filter_sequence(
         recording.positions, recording.confidence, recording.timestamps)
     names = list(recording.joint_names)
@@ -50,7 +46,7 @@ def main() -> None:
     lengths.set_ylabel("bone length (mm)")
     lengths.set_title("bone lengths: raw vary, filtered keep the learned length")
     lengths.legend(fontsize=8, ncol=2)
-    figure.suptitle(f"KERAAL {TRIAL} (bundled), raw and filtered")
+    figure.suptitle("KERAAL G3-Kinect-CTK-P1T1, raw and filtered")
     figure.tight_layout()
     out = Path(__file__).resolve().parent / "raw_vs_filtered.png"
     figure.savefig(out, dpi=110)

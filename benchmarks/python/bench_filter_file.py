@@ -1,7 +1,7 @@
 """Read, filter and write a one-hour Kinect v2 recording (108,000 frames at 30 Hz), as
 ``kinfilter filter`` does: wall time of each stage, best of a few repeats, on one core.
 
-The recording is the KERAAL CTK Kinect v2 trial (tests/data/keraal) cycled to an hour and saved in
+The recording is the KERAAL CTK Kinect v2 trial (kinfilter.datasets) cycled to an hour and saved in
 its own text format; the target is at most 10 s in all.
 
     .venv/bin/python benchmarks/python/bench_filter_file.py [--format csv] [--repeats 3]
@@ -18,8 +18,9 @@ from pathlib import Path
 import numpy as np
 
 import kinfilter
+from kinfilter import datasets
 
-TRIAL = Path(__file__).resolve().parents[2] / "tests" / "data" / "keraal" / "G3-Kinect-CTK-P1T1-Unknown-C-0.txt"
+TRIAL = datasets.keraal("Kinect", "CTK")
 FRAMES = 108_000  # one hour at the Kinect's 30 Hz
 TARGET_S = 10.0
 

@@ -9,18 +9,17 @@ from __future__ import annotations
 
 import argparse
 import time
-from pathlib import Path
 
 import numpy as np
 
 import kinfilter
+from kinfilter import datasets
 
-DATA = Path(__file__).resolve().parents[2] / "tests" / "data" / "keraal"
 TRIALS = ("CTK", "ELK", "RTK")
 
 
 def load(trial: str) -> np.ndarray:
-    return kinfilter.read(DATA / f"G3-Kinect-{trial}-P1T1-Unknown-C-0.txt").positions
+    return kinfilter.read(datasets.keraal("Kinect", trial)).positions
 
 
 def best_seconds(f: kinfilter.Filter, positions: np.ndarray, repeats: int) -> float:

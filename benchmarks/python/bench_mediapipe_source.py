@@ -1,4 +1,4 @@
-"""The MediaPipe skeleton source's cost a frame on the test photograph (tests/data/astronaut,
+"""The MediaPipe skeleton source's cost a frame on the test photograph (scikit-image's astronaut,
 512 x 512): MediaPipe Pose (model_complexity 1, tracking from frame to frame, as ``kinfilter
 live`` runs it) and the lifting of its 33 landmarks with the test scene's depth map. Wall time,
 median over the frames after the first (the first one detects, later ones track).

@@ -14,13 +14,12 @@ from __future__ import annotations
 import argparse
 import statistics
 import time
-from pathlib import Path
 
 import numpy as np
 
 import kinfilter
+from kinfilter import datasets
 
-DATA = Path(__file__).resolve().parents[2] / "tests" / "data" / "keraal"
 PEOPLE = 6
 RATE_HZ = 30.0
 # The issue's budget: six people at 30 Hz in at most 1 % of one core.
@@ -29,7 +28,7 @@ BUDGET_PERCENT = 1.0
 
 def six_people() -> np.ndarray:
     """(T, 6, 25, 3): person p is KERAAL CTK, ELK or RTK (p mod 3), p metres to the side."""
-    trials = [kinfilter.read(DATA / f"G3-Kinect-{t}-P1T1-Unknown-C-0.txt").positions for t in ("CTK", "ELK", "RTK")]
+    trials = [kinfilter.read(datasets.keraal("Kinect", t)).positions for t in ("CTK", "ELK", "RTK")]
     frames = min(len(t) for t in trials)
     return np.stack([trials[p % 3][:frames] + np.array([1.0 * p, 0.0, 0.0]) for p in range(PEOPLE)], axis=1)
 

@@ -10,13 +10,12 @@ from __future__ import annotations
 
 import argparse
 import time
-from pathlib import Path
 
 import numpy as np
 
 import kinfilter
+from kinfilter import datasets
 
-DATA = Path(__file__).resolve().parents[2] / "tests" / "data" / "keraal"
 TRIALS = ("CTK", "ELK", "RTK")
 # The budget for a streaming update with learning on CTK, the recording the issue measured (ELK's
 # core alone takes longer: its arms lie along the trunk, see benchmarks/README.md).
@@ -43,7 +42,7 @@ def main() -> None:
     print(f"{'trial':6s} {'frames':>6s} {'learn on (us)':>14s} {'learn off (us)':>15s} {'learner (us)':>13s}")
     learn_on = {}
     for trial in TRIALS:
-        recording = kinfilter.read(DATA / f"G3-Kinect-{trial}-P1T1-Unknown-C-0.txt")
+        recording = kinfilter.read(datasets.keraal("Kinect", trial))
         positions, confidence = recording.positions, recording.confidence
         on = best_update_us(True, positions, confidence, args.streams)
         off = best_update_us(False, positions, confidence, args.streams)

@@ -2,7 +2,7 @@
 for each setting of a small grid on the paired KERAAL trials (README, "How the defaults were
 chosen").
 
-    .venv/bin/python benchmarks/python/defaults_grid.py [tests/data/keraal]
+    .venv/bin/python benchmarks/python/defaults_grid.py [FOLDER of KERAAL trials; default: kinfilter.datasets' keraal/]
 
 Each setting runs the evaluation's Experiment 1 with the defaults changed in the named knobs
 alone: `length_prior_weight` with each `placement`, then `smoother_span_s`, then
@@ -15,6 +15,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from kinfilter import datasets
 from kinfilter.evaluation import ablation, experiment1
 from kinfilter.evaluation.report import paired_trials, trial_name
 from kinfilter.evaluation.streams import Stream, kinfilter_stream
@@ -62,4 +63,4 @@ def main(folder: Path) -> None:
 
 
 if __name__ == "__main__":
-    main(Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().parents[2] / "tests" / "data" / "keraal")
+    main(Path(sys.argv[1]) if len(sys.argv) > 1 else datasets.keraal("Kinect", "CTK").parent)

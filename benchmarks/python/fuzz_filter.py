@@ -29,14 +29,12 @@ import subprocess
 import sys
 import time
 import warnings
-from pathlib import Path
 
 import numpy as np
 
 LENGTH_TOLERANCE_M = 1e-6  # as the property tests: three orders above the rounding of a norm
 ANGLE_TOLERANCE_RAD = 1e-9
 PENETRATION_TOLERANCE_M = 1e-3  # "penetration at most 1 mm"
-DATA = Path(__file__).resolve().parents[2] / "tests" / "data"
 COUNTERS = ("frames", "poses", "bad_calls", "crashes", "non_finite", "bone_violations", "limit_violations",
             "penetrations", "too_many_poses", "uncaught_errors", "wrong_type", "wrong_message", "bad_accepted",
             "good_refused", "state_changed")
@@ -44,9 +42,10 @@ COUNTERS = ("frames", "poses", "bad_calls", "crashes", "non_finite", "bone_viola
 
 def _recordings():
     import kinfilter
+    from kinfilter import datasets
 
-    kinect = kinfilter.read(DATA / "keraal" / "G3-Kinect-CTK-P1T1-Unknown-C-0.txt")
-    azure = kinfilter.read(DATA / "azure_kinect" / "azure_positions.csv")
+    kinect = kinfilter.read(datasets.keraal("Kinect", "CTK"))
+    azure = kinfilter.read(datasets.path("azure_kinect/azure_positions.csv"))
     return [("kinect_v2", kinect.positions, np.ones(kinect.positions.shape[:2])),
             ("azure_kinect", azure.positions, azure.confidence)]
 

@@ -11,13 +11,12 @@ from __future__ import annotations
 import argparse
 import os
 import time
-from pathlib import Path
 
 import numpy as np
 
 import kinfilter
+from kinfilter import datasets
 
-DATA = Path(__file__).resolve().parents[2] / "tests" / "data" / "keraal"
 
 
 def rss_mib() -> float:
@@ -31,7 +30,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=1_000_000)
     args = parser.parse_args()
-    positions = kinfilter.read(DATA / "G3-Kinect-CTK-P1T1-Unknown-C-0.txt").positions
+    positions = kinfilter.read(datasets.keraal("Kinect", "CTK")).positions
     # A joint the tracker lost: every 97th frame has a NaN hand.
     spoiled = positions.copy()
     spoiled[::97, 7, 1] = np.nan

@@ -19,7 +19,7 @@ import json
 import os
 import platform
 import time
-from importlib import metadata, resources
+from importlib import metadata
 from pathlib import Path
 from typing import Callable, Dict, List, Optional
 
@@ -31,16 +31,13 @@ OPENSIM_STREAM = "opensim_arm_ik"
 
 
 def default_recordings() -> List[Path]:
-    """The three KERAAL Kinect v2 trials of a source checkout (tests/data/keraal), else the
-    package's bundled one."""
-    checkout = Path(__file__).resolve().parents[2] / "tests" / "data" / "keraal"
-    found = sorted(checkout.glob("G3-Kinect-*.txt"))
-    if found:
-        return found
-    from kinfilter.cli import BUNDLED_TRIAL
+    """The three KERAAL Kinect v2 trials, with their Vicon/ART files beside them for
+    :func:`reference_of` (kinfilter.datasets finds or downloads both)."""
+    from kinfilter import datasets
 
-    with resources.as_file(resources.files("kinfilter") / "data" / "keraal" / BUNDLED_TRIAL[0]) as path:
-        return [Path(path)]
+    for trial in datasets.KERAAL_TRIALS:
+        datasets.keraal("Vicon", trial)  # found or fetched into the same folder, where reference_of looks
+    return [datasets.keraal("Kinect", trial) for trial in datasets.KERAAL_TRIALS]
 
 
 def reference_of(recording: Path) -> Optional[Path]:

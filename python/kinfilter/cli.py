@@ -1,4 +1,4 @@
-"""Command line: ``kinfilter filter | calibrate | demo | config | eval keraal | eval all | view | capture | live | bench``."""
+"""Command line: ``kinfilter filter | calibrate | demo | data | config | eval keraal | eval all | view | capture | live | bench``."""
 
 from __future__ import annotations
 
@@ -6,14 +6,15 @@ import argparse
 import contextlib
 import shutil
 import sys
-from importlib import metadata, resources
+from importlib import metadata
 from pathlib import Path
 from typing import List, Optional, Sequence
 
 from kinfilter import bench, cli_capture, cli_filter, cli_live
 from kinfilter._core import CaptureError
+from kinfilter.datasets import DatasetError
 
-BUNDLED_TRIAL = ("G3-Kinect-CTK-P1T1-Unknown-C-0.txt", "G3-Vicon-CTK-P1T1-Unknown-C-0.txt")
+DEMO_TRIAL = "CTK"  # the KERAAL trial kinfilter demo evaluates
 
 
 @contextlib.contextmanager
@@ -101,18 +102,43 @@ def _calibrate(args: argparse.Namespace) -> int:
 
 
 def _demo(args: argparse.Namespace) -> int:
-    from kinfilter.evaluation.report import evaluate_trial
+    from kinfilter import datasets
+    from kinfilter.evaluation.report import evaluate_synthetic, evaluate_trial
 
-    folder = resources.files("kinfilter") / "data" / "keraal"
-    with resources.as_file(folder / BUNDLED_TRIAL[0]) as kinect, resources.as_file(folder / BUNDLED_TRIAL[1]) as vicon, \
-            _report_folder_of_run(args.out) as out:
-        metrics = evaluate_trial(Path(kinect), Path(vicon), out, _progress,
-                                 title="kinfilter demo: Experiment 1 on the bundled KERAAL CTK trial")
-    alignment = metrics.experiment1.alignment
-    print(f"KERAAL {metrics.trial}: Kinect v2 against SCoRE joint centres of the ART targets "
-          f"(alignment residual {alignment.residual_m * 100:.1f} cm, shift {alignment.shift_s * 1e3:.0f} ms)")
-    _print_table1(metrics.experiment1.streams, metrics.goals)
+    try:
+        kinect, vicon = datasets.keraal("Kinect", DEMO_TRIAL), datasets.keraal("Vicon", DEMO_TRIAL)
+    except datasets.DatasetError:
+        print(f"kinfilter demo: the KERAAL {DEMO_TRIAL} recording is not on this machine and could not be downloaded, "
+              f"so the demo runs on a simulated tracker; get the real one with `kinfilter data --fetch`, "
+              f"or set ${datasets.DATA_ENV} to a folder that holds keraal/")
+        with _report_folder_of_run(args.out) as out:
+            metrics = evaluate_synthetic(out, _progress, title="kinfilter demo: a simulated tracker")
+        print(f"SIMULATED: {metrics.source}, {metrics.frames} frames")
+        _print_table1(metrics.streams, [])
+    else:
+        with _report_folder_of_run(args.out) as out:
+            metrics = evaluate_trial(kinect, vicon, out, _progress,
+                                     title=f"kinfilter demo: Experiment 1 on the KERAAL {DEMO_TRIAL} trial")
+        alignment = metrics.experiment1.alignment
+        print(f"KERAAL {metrics.trial}: Kinect v2 against SCoRE joint centres of the ART targets "
+              f"(alignment residual {alignment.residual_m * 100:.1f} cm, shift {alignment.shift_s * 1e3:.0f} ms)")
+        _print_table1(metrics.experiment1.streams, metrics.goals)
     print(f"report: {Path(args.out).resolve() / 'report.html'}")
+    return 0
+
+
+def _data(args: argparse.Namespace) -> int:
+    from kinfilter import datasets
+
+    if args.fetch:
+        datasets.fetch(None if args.into is None else Path(args.into), print)
+        return 0
+    if args.into is not None:
+        raise ValueError("--into: only with --fetch")
+    for name in datasets.FILES:
+        print(f"{name}: {datasets.where(name) or 'not on this machine (kinfilter data --fetch downloads it)'}")
+    for dataset, source in datasets.SOURCES.items():
+        print(f"{dataset}: {source.credit}; {source.licence}; github.com/{source.repository} at {source.commit[:7]}")
     return 0
 
 
@@ -182,10 +208,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     calibration.add_argument("--config", help="a TOML configuration (kinfilter config --toml writes one to edit)")
     cli_filter.add_body_option(calibration, "calibrate")
     calibration.set_defaults(run=_calibrate)
-    demo = commands.add_parser("demo", help="Experiment 1 on the bundled KERAAL trial, with its report")
+    demo = commands.add_parser("demo", help="Experiment 1 on a KERAAL trial (else on a simulated tracker), with its report")
     demo.add_argument("--out", default="kinfilter-demo-report", type=_report_folder,
                       help="report folder (default: %(default)s)")
     demo.set_defaults(run=_demo)
+    data = commands.add_parser("data", help="the recordings the demo, evaluation and tests read: where, whose, licence")
+    data.add_argument("--fetch", action="store_true", help="download those not on this machine (pinned, checked by SHA-256)")
+    data.add_argument("--into", metavar="FOLDER", help="lay them into this folder instead of the cache")
+    data.set_defaults(run=_data)
     config = commands.add_parser("config", help="print the configuration: every knob, its unit and meaning")
     config.add_argument("file", nargs="?", help="a TOML configuration to read (default: the defaults)")
     config.add_argument("--toml", action="store_true", help="print it as TOML, to edit and load back")
@@ -215,7 +245,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     args = parser.parse_args(argv)
     try:
         return args.run(args)
-    except CaptureError as error:
+    except (CaptureError, DatasetError) as error:
         print(f"kinfilter: {error}", file=sys.stderr)
         return 2
     except (ValueError, KeyError, ImportError, OSError) as error:

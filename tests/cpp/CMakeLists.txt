@@ -16,7 +16,13 @@ add_executable(kinfilter_tests
   test_peers.cpp
   test_performer.cpp)
 target_link_libraries(kinfilter_tests PRIVATE kinfilter_core GTest::gtest_main)
-target_compile_definitions(kinfilter_tests PRIVATE KINFILTER_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data")
+# The recordings others made are read where they are kept (KINFILTER_DATA, the top-level
+# CMakeLists.txt), the project's own test files from tests/data and the package.
+set(_test_files
+  KINFILTER_TEST_RECORDINGS="${KINFILTER_DATA}"
+  KINFILTER_TEST_FILES="${PROJECT_SOURCE_DIR}/tests/data"
+  KINFILTER_STANDING_POSE="${PROJECT_SOURCE_DIR}/python/kinfilter/evaluation/standing_kinect_v2.csv")
+target_compile_definitions(kinfilter_tests PRIVATE ${_test_files})
 gtest_discover_tests(kinfilter_tests DISCOVERY_MODE PRE_TEST)
 
 if(KINFILTER_HAVE_OPENNI2)
@@ -27,7 +33,7 @@ if(KINFILTER_HAVE_OPENNI2)
   target_compile_definitions(kinfilter_capture_tests PRIVATE
     KINFILTER_TEST_OPENNI2="${_sandbox}/libOpenNI2.so.0"
     KINFILTER_TEST_NITE="${PROJECT_BINARY_DIR}/tests/drivers/nite/libNiTE2.so"
-    KINFILTER_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data")
+    ${_test_files})
   add_dependencies(kinfilter_capture_tests KinfilterTestDevice NiTE2)
   # One process per test: OpenNI2 is chosen once per process. Alone, not beside the other
   # tests: they record from a 30 fps driver in real time, and a reader short of CPU lags the
@@ -53,11 +59,11 @@ set_tests_properties(embed_example_build PROPERTIES
   FIXTURES_REQUIRED embed_configured FIXTURES_SETUP embed_built)
 set_tests_properties(embed_example_run PROPERTIES
   FIXTURES_REQUIRED embed_built PASS_REGULAR_EXPRESSION "bone lengths exact")
-# The performer kinfilter calibrate made from the bundled KERAAL CTK trial, run in C++ on it.
+# A performer file (the hand-written one of the performer tests), run in C++ on a KERAAL trial.
 add_test(NAME embed_performer_run
   COMMAND ${CMAKE_CURRENT_BINARY_DIR}/embed/embed_performer
-          ${PROJECT_SOURCE_DIR}/examples/cpp/embed/keraal_ctk_performer.toml
-          ${PROJECT_SOURCE_DIR}/tests/data/keraal/G3-Kinect-CTK-P1T1-Unknown-C-0.txt)
+          ${PROJECT_SOURCE_DIR}/tests/data/performer/performer.toml
+          ${KINFILTER_DATA}/keraal/G3-Kinect-CTK-P1T1-Unknown-C-0.txt)
 set_tests_properties(embed_performer_run PROPERTIES
   FIXTURES_REQUIRED embed_built PASS_REGULAR_EXPRESSION "learned bone lengths kept")
 add_test(NAME embed_multi_bodies_run COMMAND ${CMAKE_CURRENT_BINARY_DIR}/embed/embed_multi_bodies)

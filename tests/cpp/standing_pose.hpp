@@ -1,6 +1,6 @@
 #pragma once
 // The standing Kinect v2 pose the tests start from, read from the file the Python tests read too
-// (tests/data/standing_kinect_v2.csv): a person 2.5 m from the camera, facing it as the Kinect
+// (python/kinfilter/evaluation/standing_kinect_v2.csv): a person 2.5 m from the camera, facing it as the Kinect
 // sees one (right = +x, up = +y, forward = up x right = -z, toward the camera), arms hanging
 // beside the trunk.
 #include <fstream>
@@ -17,7 +17,7 @@ namespace kinfilter {
 
 inline PositionsMatrix standing(const SkeletonProfile& k) {
   static const std::vector<std::pair<std::string, Eigen::RowVector3d>> joints = [] {
-    const std::string path = std::string(KINFILTER_TEST_DATA) + "/standing_kinect_v2.csv";
+    const std::string path = KINFILTER_STANDING_POSE;
     std::ifstream in(path);
     if (!in) throw std::runtime_error("cannot read " + path);
     std::vector<std::pair<std::string, Eigen::RowVector3d>> rows;

@@ -43,7 +43,7 @@ TEST(CaptureOptions, RejectsOutOfRangeFieldsNamingThem) {
 }
 
 TEST(KeraalFileSkeletonSource, PairsRowsWithDepthFramesByIndexAcrossSkippedFrames) {
-  const std::string path = KINFILTER_TEST_DATA "/keraal/G3-Kinect-CTK-P1T1-Unknown-C-0.txt";
+  const std::string path = KINFILTER_TEST_RECORDINGS "/keraal/G3-Kinect-CTK-P1T1-Unknown-C-0.txt";
   const auto rows = kinfilter::read_keraal_kinect(path);
   KeraalFileSkeletonSource source(path);
   ASSERT_EQ(source.frame_count(), static_cast<int>(rows.size()));

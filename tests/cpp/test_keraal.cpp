@@ -55,7 +55,7 @@ TEST(ReadKeraalKinect, KeepsPositionsOfEveryRowInOrderAndSkipsBlankLines) {
 TEST(ReadKeraalKinect, ReadsEachLineOfTheRealRecordings) {
   for (const char* trial : {"CTK", "ELK", "RTK"}) {
     const std::string path =
-        std::string(KINFILTER_TEST_DATA) + "/keraal/G3-Kinect-" + trial + "-P1T1-Unknown-C-0.txt";
+        std::string(KINFILTER_TEST_RECORDINGS) + "/keraal/G3-Kinect-" + trial + "-P1T1-Unknown-C-0.txt";
     std::ifstream in(path);
     std::size_t lines = 0;
     for (std::string line; std::getline(in, line);) ++lines;

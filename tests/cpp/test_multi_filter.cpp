@@ -18,7 +18,7 @@ namespace {
 constexpr double kPeriod_s = 1.0 / 30.0;
 
 std::vector<PositionsMatrix> recording(const char* exercise, double shift_x_m) {
-  auto frames = read_keraal_kinect(std::string(KINFILTER_TEST_DATA "/keraal/G3-Kinect-") +
+  auto frames = read_keraal_kinect(std::string(KINFILTER_TEST_RECORDINGS "/keraal/G3-Kinect-") +
                                    exercise + "-P1T1-Unknown-C-0.txt");
   for (auto& f : frames) f.col(0).array() += shift_x_m;
   return frames;

@@ -14,7 +14,7 @@ using kinfilter::Performer;
 
 namespace {
 
-const std::string kFixture = std::string(KINFILTER_TEST_DATA) + "/performer/performer.toml";
+const std::string kFixture = std::string(KINFILTER_TEST_FILES) + "/performer/performer.toml";
 
 std::string fixture_text() {
   std::ifstream in(kFixture);

@@ -1,5 +1,6 @@
 """The scene the OpenNI2 test driver serves for the MediaPipe tests: scikit-image's `astronaut`
-photograph (tests/data/astronaut, NASA, public domain) as colour, and a depth map made for it
+photograph (NASA's portrait of Eileen Collins, public domain; the file scikit-image's wheel
+ships as ``skimage/data/astronaut.png``) as colour, and a depth map made for it
 (registered to it, pixel for pixel): a wall behind, the person in front, the helmet she holds in
 front of her, and a band of holes.
 
@@ -11,12 +12,14 @@ The suit is bulky, so these marks themselves are good to some 10 pixels. Her lef
 wrist are behind the helmet: not marked.
 """
 
+from importlib import util
 from pathlib import Path
 
 import numpy as np
 
-DATA = Path(__file__).resolve().parent.parent / "data" / "astronaut"
-IMAGE = DATA / "astronaut.png"
+# Found beside the installed skimage package, which need not be imported for it.
+IMAGE = Path(util.find_spec("skimage").submodule_search_locations[0]) / "data" / "astronaut.png"
+IMAGE_SHA256 = "88431cd9653ccd539741b555fb0a46b61558b301d4110412b5bc28b5e3ea6cb5"  # scikit-image 0.26.0's
 SIZE_PX = 512
 # Her right side is the image's left.
 MARKED_PX = {
@@ -61,8 +64,12 @@ def depth_map_mm() -> np.ndarray:
 
 def write_scene(folder: Path) -> tuple:
     """Writes the driver's files (binary PPM colour, 16-bit PGM depth) into folder; their paths."""
+    import hashlib
+
     from PIL import Image
 
+    # The landmarks were marked on this very file.
+    assert hashlib.sha256(IMAGE.read_bytes()).hexdigest() == IMAGE_SHA256, f"{IMAGE}: not scikit-image 0.26.0's"
     rgb = np.asarray(Image.open(IMAGE).convert("RGB"))
     assert rgb.shape == (SIZE_PX, SIZE_PX, 3)
     color_path, depth_path = folder / "astronaut.ppm", folder / "astronaut_depth.pgm"

@@ -1,4 +1,5 @@
-"""Shared fixtures: the real recordings copied into tests/data (licences beside them)."""
+"""Shared fixtures: the real recordings (found through kinfilter.datasets, never copied into the
+project) and the OpenNI2 sandbox."""
 
 import json
 import os
@@ -12,31 +13,45 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-DATA = Path(__file__).resolve().parent.parent / "data"
-KERAAL_TRIALS = ("CTK", "ELK", "RTK")
+from kinfilter import datasets
+
+KERAAL_TRIALS = datasets.KERAAL_TRIALS
 # Algorithms 1 and 2 as published: no tests of the observations beyond the tracker's confidence,
 # no smoother, Eq. (3)'s lengths without the prior. Tests of the paper's own stages (IK, limits,
 # self-collision, the learner) run with these.
 ALGORITHM_1 = {"trust_enabled": False, "smoother_span_s": 0.0, "length_prior_weight": 0.0}
 
 
+def pytest_configure(config):
+    """With the recordings' folder given ($KINFILTER_DATA, as the Makefile sets it), no test
+    downloads: a recording missing from it is an error, not a fetch."""
+    if os.environ.get(datasets.DATA_ENV):
+        os.environ[datasets.OFFLINE_ENV] = "1"
+
+
+def recording_path(name: str) -> Path:
+    """A real recording by its registry name, e.g. ``"azure_kinect/azure_positions.csv"``."""
+    return datasets.path(name)
+
+
 def standing_kinect_v2() -> np.ndarray:
     """(25, 3) the standing Kinect v2 pose the C++ tests start from too
-    (tests/data/standing_kinect_v2.csv), metres, in the profile's joint order."""
-    from kinfilter import _core
+    (kinfilter/evaluation/standing_kinect_v2.csv), metres, in the profile's joint order."""
+    from kinfilter.evaluation import simulate
 
-    profile = _core.profile("kinect_v2")
-    pose = np.full((profile.joint_count, 3), np.nan)
-    lines = (DATA / "standing_kinect_v2.csv").read_text(encoding="utf-8").splitlines()
-    for line in lines[1 + sum(line.startswith("#") for line in lines):]:
-        name, *xyz = line.split(",")
-        pose[profile.joint_index(name)] = [float(v) for v in xyz]
-    assert np.isfinite(pose).all(), "standing_kinect_v2.csv: a joint is missing"
-    return pose
+    return simulate.standing_pose().positions[0]
 
 
 def keraal_kinect_path(trial: str) -> Path:
-    return DATA / "keraal" / f"G3-Kinect-{trial}-P1T1-Unknown-C-0.txt"
+    return datasets.keraal("Kinect", trial)
+
+
+@pytest.fixture(scope="session")
+def azure_two_bodies(tmp_path_factory) -> Path:
+    """The Azure Kinect recording as an offline-processor JSON of two bodies (derived.py)."""
+    import derived
+
+    return derived.azure_offline_processor(tmp_path_factory.mktemp("azure_json"))
 
 
 @pytest.fixture(scope="session", params=KERAAL_TRIALS)
@@ -53,8 +68,8 @@ def azure_recording():
     profile's levels (NONE 0, LOW 0.5, MEDIUM 1), timestamps (T,) s."""
     import kinfilter
 
-    recording = kinfilter.read(DATA / "azure_kinect" / "azure_positions.csv")
-    return recording.positions, recording.confidence, recording.timestamps
+    azure = kinfilter.read(recording_path("azure_kinect/azure_positions.csv"))
+    return azure.positions, azure.confidence, azure.timestamps
 
 
 @pytest.fixture(scope="session")
@@ -62,10 +77,9 @@ def azure_filtered():
     """The Azure Kinect recording and its filtered trajectory (default config)."""
     import kinfilter
 
-    recording = kinfilter.read(DATA / "azure_kinect" / "azure_positions.csv")
-    trajectory = kinfilter.Filter(recording.profile).filter_sequence(
-        recording.positions, recording.confidence, recording.timestamps)
-    return recording, trajectory
+    azure = kinfilter.read(recording_path("azure_kinect/azure_positions.csv"))
+    trajectory = kinfilter.Filter(azure.profile).filter_sequence(azure.positions, azure.confidence, azure.timestamps)
+    return azure, trajectory
 
 
 @pytest.fixture(scope="session")
@@ -139,7 +153,6 @@ def run_capture(openni2_sandbox, tmp_path):
             f"capture.use_openni2({str(openni2_sandbox.library)!r})\n"
             f"NITE = {str(openni2_sandbox.nite)!r}\n"
             f"TMP = {str(tmp_path)!r}\n"
-            f"DATA = {str(DATA)!r}\n"
             + "".join(f"{k} = {v!r}\n" for k, v in values.items())
             + "result = {}\n"
             + textwrap.dedent(body)

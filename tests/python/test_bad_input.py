@@ -7,20 +7,20 @@ import pytest
 import kinfilter
 from kinfilter.formats import FORMAT_NAMES
 
-from conftest import DATA, keraal_kinect_path
+from conftest import keraal_kinect_path, recording_path
 
 TEXT_FORMATS = ("keraal_kinect", "keraal_vicon", "azure_kinect_csv", "bvh", "trc", "kinfilter_csv")
 
 
 @pytest.fixture(scope="module")
-def samples(written):
+def samples(written, azure_two_bodies):
     """A real file of every readable format."""
     return {
         "keraal_kinect": keraal_kinect_path("CTK"),
-        "keraal_vicon": DATA / "keraal" / "G3-Vicon-CTK-P1T1-Unknown-C-0.txt",
-        "azure_kinect_csv": DATA / "azure_kinect" / "azure_positions.csv",
-        "azure_kinect_json": DATA / "azure_kinect" / "azure_offline_processor.json",
-        "bvh": DATA / "cmu_mocap" / "scaled_131_01.bvh",
+        "keraal_vicon": recording_path("keraal/G3-Vicon-CTK-P1T1-Unknown-C-0.txt"),
+        "azure_kinect_csv": recording_path("azure_kinect/azure_positions.csv"),
+        "azure_kinect_json": azure_two_bodies,
+        "bvh": recording_path("cmu_mocap/scaled_131_01.bvh"),
         "c3d": written["c3d"], "trc": written["trc"], "kinfilter_csv": written["csv"],
         "kinfilter_npz": written["npz"], "kinfilter_json": written["json"],
     }
@@ -132,7 +132,7 @@ def test_a_nan_coordinate_is_a_missing_joint_not_an_error(tmp_path):
 
 
 def test_azure_kinect_csv_names_the_frame_of_a_bad_level_and_a_clock_that_goes_back(tmp_path):
-    lines = (DATA / "azure_kinect" / "azure_positions.csv").read_text().splitlines()
+    lines = (recording_path("azure_kinect/azure_positions.csv")).read_text().splitlines()
     fields = lines[11].split(";")
     fields[2] = "7"  # PELVIS (c): no such level
     path = tmp_path / "levels.csv"

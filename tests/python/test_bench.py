@@ -15,7 +15,7 @@ from kinfilter.cli import main
 import kinfilter
 from kinfilter.evaluation import experiment1, opensim_arm, peers, streams  # noqa: F401  experiment1 first: streams needs it
 
-from conftest import DATA, keraal_kinect_path
+from conftest import keraal_kinect_path
 
 NUMBER = (int, float)
 # The document's schema: a key's type, or a nested schema; the streams map every stream's name to
@@ -112,8 +112,8 @@ def test_bench_without_a_reference_or_opensim_times_the_rest(tmp_path, capsys, m
     assert "no reference" in out and "holt_kinect_sdk" in out and bench.OPENSIM_STREAM not in out
 
 
-def test_bench_times_each_body_of_a_file_of_several_or_the_one_named(tmp_path, capsys):
-    several = DATA / "azure_kinect" / "azure_offline_processor.json"
+def test_bench_times_each_body_of_a_file_of_several_or_the_one_named(tmp_path, capsys, azure_two_bodies):
+    several = azure_two_bodies
     out = tmp_path / "bench.json"
     assert main(["bench", str(several), "--repeats", "1", "--json", str(out)]) == 0
     entries = json.loads(out.read_text())["recordings"]

@@ -1,7 +1,6 @@
 """Self-collision through the bindings: the knobs, and the property that no two checked
 (non-adjacent) segments of an output pose interpenetrate, on random and on real frames."""
 
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -9,6 +8,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
+import derived
 import kinfilter
 from conftest import ALGORITHM_1
 from kinfilter import _core
@@ -228,7 +228,6 @@ def test_a_hand_hidden_behind_a_turned_trunk_stays_behind(degrees):
     assert traj.flags[1, wrist] & int(_core.JointFlag.collision)
 
 
-LEGS_HEMMED_IN = np.load(Path(__file__).parents[1] / "data" / "azure_kinect" / "legs_hemmed_in.npz")
 AZURE = _core.profile("azure_kinect")
 
 
@@ -239,11 +238,11 @@ def test_a_torn_pelvis_leaves_the_second_leg_a_valid_pose_nearest_its_target():
     not hang through the left shank (41 mm deep)."""
     config = Config(interpolation="cubic", placement="fit", stand_in_mode="predict")
     f = kinfilter.Filter("azure_kinect", config, learn=False)
-    out = [f.update(p, c, t) for p, c, t in zip(LEGS_HEMMED_IN["torn_positions"], LEGS_HEMMED_IN["torn_confidence"],
-                                                 LEGS_HEMMED_IN["torn_t_s"])]
+    torn = derived.LEGS_TORN.make()
+    out = [f.update(p, c, t) for p, c, t in zip(*torn)]
     positions = np.array([pose.positions for pose in out if pose is not None] + list(f.flush().positions))
     model = _core.SelfCollision(AZURE, f._core.model, config.core().collision)
-    assert len(positions) == len(LEGS_HEMMED_IN["torn_t_s"])
+    assert len(positions) == len(torn[2])
     assert worst_penetration_m(model, positions) <= TOLERANCE_M
 
 
@@ -251,9 +250,8 @@ def test_crossed_knees_leave_the_second_leg_a_valid_pose():
     """Spoiled Azure Kinect frames whose knees the stand-ins cross: the right thigh must not stay
     10 mm inside the left one."""
     config = Config(interpolation="cubic", placement="paper", stand_in_mode="predict")
-    lengths = list(LEGS_HEMMED_IN["crossed_bone_lengths"])
-    traj = kinfilter.Filter("azure_kinect", config, lengths, learn=False).filter_sequence(
-        LEGS_HEMMED_IN["crossed_positions"], LEGS_HEMMED_IN["crossed_confidence"], LEGS_HEMMED_IN["crossed_t_s"])
+    lengths = list(derived.LEGS_CROSSED_BONE_LENGTHS_M)
+    traj = kinfilter.Filter("azure_kinect", config, lengths, learn=False).filter_sequence(*derived.LEGS_CROSSED.make())
     model = _core.SelfCollision(AZURE, _core.BodyModel.from_lengths(lengths), config.core().collision)
     assert worst_penetration_m(model, traj.positions) <= TOLERANCE_M
     leg = AZURE.limbs[int(_core.Limb.leg_right)]
@@ -264,14 +262,14 @@ def test_a_hip_thrown_against_the_other_thigh_is_placed_first():
     """Spoiled KERAAL frames (CTK): a teleported right hip, held by its stand-in, ends next to
     the left knee, and no pose of the right leg clears the left leg placed before it; the legs
     go again in the other order, and the right shank must not stay 69 mm inside the left thigh."""
-    spoiled = np.load(Path(__file__).parents[1] / "data" / "keraal" / "spoiled_torn_hip.npz")
+    spoiled = derived.TORN_HIP.make()
     config = Config(interpolation="linear", placement="paper", stand_in_mode="predict")
     f = kinfilter.Filter("kinect_v2", config, learn=False)
-    out = [f.update(p, c, t) for p, c, t in zip(spoiled["positions"], spoiled["confidence"], spoiled["t_s"])]
+    out = [f.update(p, c, t) for p, c, t in zip(*spoiled)]
     traj = f.flush()
     positions = np.array([pose.positions for pose in out if pose is not None] + list(traj.positions))
     flags = np.array([pose.flags for pose in out if pose is not None] + list(traj.flags))
-    assert len(positions) == len(spoiled["t_s"])
+    assert len(positions) == len(spoiled[2])
     assert worst_penetration_m(_core.SelfCollision(KINECT, f._core.model, config.core().collision), positions) <= TOLERANCE_M
     knee = KINECT.limbs[int(_core.Limb.leg_right)].middle
     assert (flags[:, knee] & int(_core.JointFlag.collision)).any()

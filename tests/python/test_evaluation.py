@@ -13,7 +13,7 @@ from kinfilter.evaluation.metrics import (AggregateMetrics, AlignmentMetrics, Bo
                                           Experiment1Metrics, Experiment2Metrics, FrameCounts, GroupShare, JointError,
                                           OtherAlignment, SimulatedMetrics, TrialMetrics, to_json)
 
-from conftest import DATA, keraal_kinect_path
+from conftest import keraal_kinect_path, recording_path
 from metrics_json import from_json
 
 
@@ -87,7 +87,7 @@ def test_score_recovers_a_known_joint_centre_on_synthetic_rigid_bodies():
 
 
 def test_score_on_keraal_keeps_millimetre_residuals_at_elbows_and_wrists():
-    truth = score.ground_truth(kinfilter.read(DATA / "keraal" / "G3-Vicon-CTK-P1T1-Unknown-C-0.txt"))
+    truth = score.ground_truth(kinfilter.read(recording_path("keraal/G3-Vicon-CTK-P1T1-Unknown-C-0.txt")))
     for joint in ("ElbowLeft", "ElbowRight", "WristLeft", "WristRight"):
         assert 0.5e-3 < truth.residuals_m[joint] < 5e-3
         assert joint in truth.joints
@@ -144,7 +144,7 @@ def test_experiment2_labels_against_the_torso_by_distance_from_the_camera():
 
 
 def test_simulated_hidden_hand_sits_on_the_occluder_with_confidence_one_half():
-    clean = simulate.cmu_clean(kinfilter.read(DATA / "cmu_mocap" / "scaled_131_01.bvh"))
+    clean = simulate.cmu_clean(kinfilter.read(recording_path("cmu_mocap/scaled_131_01.bvh")))
     trial = simulate.simulate(clean, source="CMU walk")
     hand = clean.joint_names.index("WristLeft")
     hidden = trial.events["hidden"][:, hand]
@@ -160,7 +160,7 @@ def test_simulated_hidden_hand_sits_on_the_occluder_with_confidence_one_half():
 
 def test_cli_eval_keraal_writes_the_three_reports_and_the_metrics_schema(tmp_path, capsys):
     out = tmp_path / "report"
-    vicon = DATA / "keraal" / "G3-Vicon-CTK-P1T1-Unknown-C-0.txt"
+    vicon = recording_path("keraal/G3-Vicon-CTK-P1T1-Unknown-C-0.txt")
     assert main(["eval", "keraal", str(keraal_kinect_path("CTK")), str(vicon), "--out", str(out)]) == 0
     for name in ("metrics.json", "report.md", "report.html", "fig6_forearm_right.png"):
         assert (out / name).stat().st_size > 0, name
@@ -210,7 +210,7 @@ def test_cli_eval_keraal_writes_the_three_reports_and_the_metrics_schema(tmp_pat
 
 def test_a_cut_reference_is_reported_as_such(tmp_path):
     vicon = tmp_path / "G3-Vicon-CTK-cut.txt"
-    rows = (DATA / "keraal" / "G3-Vicon-CTK-P1T1-Unknown-C-0.txt").read_text().splitlines()
+    rows = (recording_path("keraal/G3-Vicon-CTK-P1T1-Unknown-C-0.txt")).read_text().splitlines()
     vicon.write_text("\n".join(rows[:200]) + "\n")  # 3.3 s of the 6.6 s of Kinect frames
     out = tmp_path / "report"
     assert main(["eval", "keraal", str(keraal_kinect_path("CTK")), str(vicon), "--out", str(out)]) == 0
@@ -280,7 +280,7 @@ def test_report_blocks_render_as_markdown_and_escaped_html(tmp_path):
 def test_cli_eval_refuses_a_file_as_its_report_folder(tmp_path, capsys):
     taken = tmp_path / "report.txt"
     taken.write_text("")
-    vicon = DATA / "keraal" / "G3-Vicon-CTK-P1T1-Unknown-C-0.txt"
+    vicon = recording_path("keraal/G3-Vicon-CTK-P1T1-Unknown-C-0.txt")
     with pytest.raises(SystemExit) as stop:
         main(["eval", "keraal", str(keraal_kinect_path("CTK")), str(vicon), "--out", str(taken)])
     assert stop.value.code == 2

@@ -12,10 +12,10 @@ import pytest
 import kinfilter
 from kinfilter.cli import main
 
-from conftest import DATA, SCRIPT_TIMEOUT_S, keraal_kinect_path
+from conftest import REPO, SCRIPT_TIMEOUT_S, keraal_kinect_path, recording_path
 
-AZURE = DATA / "azure_kinect" / "azure_positions.csv"
-CMU = DATA / "cmu_mocap" / "scaled_131_01.bvh"
+AZURE = recording_path("azure_kinect/azure_positions.csv")
+CMU = recording_path("cmu_mocap/scaled_131_01.bvh")
 
 
 def _kinfilter(*args, cwd=None):
@@ -36,9 +36,9 @@ def test_filter_azure_kinect_to_every_format(tmp_path, capsys, suffix):
     assert [p.name for p in tmp_path.iterdir()] == [out.name]  # no temporary left beside it
 
 
-def test_a_file_of_several_bodies_gives_one_output_per_body(tmp_path, capsys):
+def test_a_file_of_several_bodies_gives_one_output_per_body(tmp_path, capsys, azure_two_bodies):
     """Azure Kinect's offline-processor JSON with two bodies: one file each, the body's own filter."""
-    source = DATA / "azure_kinect" / "azure_offline_processor.json"
+    source = azure_two_bodies
     assert kinfilter.formats.body_ids(source) == [1, 2]
     assert main(["filter", str(source), "--out", str(tmp_path / "x.npz")]) == 0
     assert sorted(p.name for p in tmp_path.iterdir()) == ["x.body1.npz", "x.body2.npz"]
@@ -163,16 +163,16 @@ def test_a_batch_goes_on_past_a_bad_file_and_exits_2(recordings_folder, tmp_path
 @pytest.mark.parametrize("args,message", [
     (["filter", str(AZURE), "--out", "x.mp4"], "format: expected one of ['csv'"),
     (["filter", str(AZURE), str(CMU), "--out", "both"], "--format: several recordings go into the folder"),
-    (["filter", str(AZURE), "--out", "x.csv", "--config", str(DATA)], str(DATA)),
+    (["filter", str(AZURE), "--out", "x.csv", "--config", str(AZURE.parent)], str(AZURE.parent)),
     (["filter", str(AZURE), "--out", "x.csv", "--output-rate", "-3"], "output_rate_hz"),
-    (["filter", str(DATA / "keraal" / "G3-Vicon-CTK-P1T1-Unknown-C-0.txt"), "--out", "x.csv"],
+    (["filter", str(recording_path("keraal/G3-Vicon-CTK-P1T1-Unknown-C-0.txt")), "--out", "x.csv"],
      "fit no profile or named mapping; pass --profile"),
     (["filter", str(AZURE), "--profile", "kinect_v2", "--out", "x.csv"], "--profile kinect_v2: the file says"),
     (["filter", str(CMU), "--unit", "furlong", "--out", "x.csv"], "--unit: expected a unit name"),
     (["filter", str(AZURE), "--body", "3", "--out", "x.csv"], "body_id: expected one of the file's bodies [1]"),
     (["filter", "no_such.txt", "--out", "x.csv"], "path: expected an existing file, got nothing at 'no_such.txt'"),
     (["filter", str(AZURE), "--input-format", "bvh", "--out", "x.csv"], "azure_positions.csv': line 1: a BVH file"),
-    (["filter", str(DATA), "--out", "x.csv"], "--format: several recordings go into the folder"),
+    (["filter", str(keraal_kinect_path("CTK").parent), "--out", "x.csv"], "--format: several recordings go into the folder"),
     (["filter", str(AZURE), "--out", "x.csv", "--jobs", "0"], "--jobs: expected at least 1 process"),
 ])
 def test_errors_are_one_line_with_status_2(tmp_path, args, message):
@@ -222,7 +222,7 @@ def test_a_batch_shows_a_progress_bar_in_a_terminal(recordings_folder, tmp_path)
 
 
 def test_the_readme_opens_with_read_filter_write_that_runs(tmp_path):
-    readme = (DATA.parent.parent / "README.md").read_text()
+    readme = (REPO / "README.md").read_text()
     snippet = readme.split("```python\n", 1)[1].split("```", 1)[0]
     assert len([line for line in snippet.splitlines() if line and not line.startswith("import")]) == 3
     shutil.copy(AZURE, tmp_path / "my_recording.csv")
@@ -230,7 +230,7 @@ def test_the_readme_opens_with_read_filter_write_that_runs(tmp_path):
                             timeout=SCRIPT_TIMEOUT_S)
     assert result.returncode == 0, result.stderr
     assert kinfilter.read(tmp_path / "filtered.bvh").positions.shape == (1105, 32, 3)
-    command = readme.split("```sh\n", 1)[1].split("```", 1)[0].strip()
+    command = readme.split("```python\n", 1)[1].split("```sh\n", 1)[1].split("```", 1)[0].strip()
     assert command == "kinfilter filter my_recording.csv --out filtered.bvh"
     result = _kinfilter(*command.split()[1:], cwd=tmp_path)
     assert result.returncode == 0, result.stderr

@@ -8,11 +8,12 @@ import numpy as np
 import pytest
 
 import kinfilter
+from kinfilter import datasets
 from kinfilter.formats import FORMAT_NAMES, UNITS_M, azure_kinect_json_bodies, guess_format
 from kinfilter.formats.bvh import read_bvh
 from kinfilter.formats.skeletons import MAPPINGS
 
-from conftest import DATA, KERAAL_TRIALS, keraal_kinect_path
+from conftest import KERAAL_TRIALS, keraal_kinect_path, recording_path
 
 
 @pytest.mark.parametrize("trial", KERAAL_TRIALS)
@@ -30,7 +31,7 @@ def test_keraal_kinect(trial):
 
 @pytest.mark.parametrize("trial", KERAAL_TRIALS)
 def test_keraal_vicon_targets(trial):
-    path = DATA / "keraal" / f"G3-Vicon-{trial}-P1T1-Unknown-C-0.txt"
+    path = datasets.keraal("Vicon", trial)
     rec = kinfilter.read(path)
     kinect = kinfilter.read(keraal_kinect_path(trial))
     assert rec.profile is None
@@ -45,7 +46,7 @@ def test_keraal_vicon_targets(trial):
 
 
 def test_azure_kinect_csv_confidence_units_and_clock():
-    path = DATA / "azure_kinect" / "azure_positions.csv"
+    path = recording_path("azure_kinect/azure_positions.csv")
     rec = kinfilter.read(path)
     assert rec.profile == "azure_kinect"
     assert rec.positions.shape == (1105, 32, 3)
@@ -65,7 +66,7 @@ def test_azure_kinect_csv_confidence_units_and_clock():
 
 
 def test_bvh_forward_kinematics_in_metres():
-    rec = read_bvh(DATA / "cmu_mocap" / "scaled_131_01.bvh", unit_m=1.0, mapped=False)
+    rec = read_bvh(recording_path("cmu_mocap/scaled_131_01.bvh"), unit_m=1.0, mapped=False)
     assert rec.profile is None
     assert rec.positions.shape == (995, 31, 3)
     np.testing.assert_allclose(np.diff(rec.timestamps), 1 / 120.0, rtol=1e-4)
@@ -77,8 +78,8 @@ def test_bvh_forward_kinematics_in_metres():
 
 
 def test_cmu_bvh_reads_into_the_kinect_v2_layout_through_the_named_mapping():
-    raw = read_bvh(DATA / "cmu_mocap" / "scaled_131_01.bvh", unit_m=1.0, mapped=False)
-    rec = kinfilter.read(DATA / "cmu_mocap" / "scaled_131_01.bvh")
+    raw = read_bvh(recording_path("cmu_mocap/scaled_131_01.bvh"), unit_m=1.0, mapped=False)
+    rec = kinfilter.read(recording_path("cmu_mocap/scaled_131_01.bvh"))
     assert rec.profile == "kinect_v2"
     assert rec.joint_names == tuple(kinfilter.Filter("kinect_v2").joint_names)
     _, source_of = MAPPINGS["cmu"]
@@ -109,7 +110,7 @@ def _scaled_bvh(source: Path, target: Path, factor: float) -> None:
 
 @pytest.mark.parametrize("unit", ["cm", "inch", "cmu", "mm"])
 def test_bvh_unit_is_inferred_from_the_skeleton_and_said(tmp_path, unit):
-    source = DATA / "cmu_mocap" / "scaled_131_01.bvh"
+    source = recording_path("cmu_mocap/scaled_131_01.bvh")
     scaled = tmp_path / f"walk_{unit}.bvh"
     _scaled_bvh(source, scaled, 1.0 / UNITS_M[unit])
     rec = kinfilter.read(scaled)
@@ -120,16 +121,16 @@ def test_bvh_unit_is_inferred_from_the_skeleton_and_said(tmp_path, unit):
     np.testing.assert_allclose(given.positions * UNITS_M[unit], rec.positions, atol=1e-5)
 
 
-def test_azure_kinect_json_one_recording_per_body_id():
-    path = DATA / "azure_kinect" / "azure_offline_processor.json"
-    csv_rec = kinfilter.read(DATA / "azure_kinect" / "azure_positions.csv")
+def test_azure_kinect_json_one_recording_per_body_id(azure_two_bodies):
+    path = azure_two_bodies
+    csv_rec = kinfilter.read(recording_path("azure_kinect/azure_positions.csv"))
     assert azure_kinect_json_bodies(path) == [1, 2]
     with pytest.raises(ValueError, match=r"azure_offline_processor.json.*bodies \[1, 2\].*body_id"):
         kinfilter.read(path)
     first = kinfilter.read(path, body_id=1)
     second = kinfilter.read(path, body_id=2)
     assert first.profile == second.profile == "azure_kinect"
-    # The file was converted from the CSV (tests/data/README.md): body 1 is its first 45 frames,
+    # The file was converted from the CSV (derived.py): body 1 is its first 45 frames,
     # body 2 its frames 315-344 a metre to the side, from the file's 16th frame on.
     np.testing.assert_allclose(first.positions, csv_rec.positions[:45], atol=1e-9)
     np.testing.assert_allclose(second.positions, csv_rec.positions[315:345] + [1.0, 0.0, 0.0], atol=1e-9)
@@ -141,13 +142,13 @@ def test_azure_kinect_json_one_recording_per_body_id():
         kinfilter.read(path, unit_m=0.01)
 
 
-def test_guessing_every_format(written):
+def test_guessing_every_format(written, azure_two_bodies):
     files = {
         "keraal_kinect": keraal_kinect_path("CTK"),
-        "keraal_vicon": DATA / "keraal" / "G3-Vicon-CTK-P1T1-Unknown-C-0.txt",
-        "azure_kinect_csv": DATA / "azure_kinect" / "azure_positions.csv",
-        "azure_kinect_json": DATA / "azure_kinect" / "azure_offline_processor.json",
-        "bvh": DATA / "cmu_mocap" / "scaled_131_01.bvh",
+        "keraal_vicon": recording_path("keraal/G3-Vicon-CTK-P1T1-Unknown-C-0.txt"),
+        "azure_kinect_csv": recording_path("azure_kinect/azure_positions.csv"),
+        "azure_kinect_json": azure_two_bodies,
+        "bvh": recording_path("cmu_mocap/scaled_131_01.bvh"),
         "c3d": written["c3d"],
         "trc": written["trc"],
         "kinfilter_csv": written["csv"],
@@ -171,7 +172,7 @@ def test_undecidable_or_unknown_format_is_a_value_error_naming_format(tmp_path):
 
 
 def test_c3d_of_the_cmu_skeletons_joints_reads_into_kinect_v2(tmp_path):
-    raw = read_bvh(DATA / "cmu_mocap" / "scaled_131_01.bvh", unit_m=1.0, mapped=False)
+    raw = read_bvh(recording_path("cmu_mocap/scaled_131_01.bvh"), unit_m=1.0, mapped=False)
     c3d = ezc3d.c3d()
     c3d["parameters"]["POINT"]["RATE"]["value"] = [120.0]
     c3d["parameters"]["POINT"]["LABELS"]["value"] = raw.joint_names

@@ -11,7 +11,7 @@ import kinfilter
 from kinfilter import _core
 from kinfilter.cli import main
 
-from conftest import DATA, REPO, keraal_kinect_path
+from conftest import keraal_kinect_path
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -19,7 +19,6 @@ else:  # pragma: no cover - exercised on Python < 3.11 only
     import tomli as tomllib
 
 CTK = keraal_kinect_path("CTK")
-SHIPPED = REPO / "examples" / "cpp" / "embed" / "keraal_ctk_performer.toml"
 # Knobs off their defaults in each nested table and of each kind (number, enum, switch), and a
 # learner's knob, so a field read into the wrong place shows.
 CONFIG = kinfilter.Config(placement="paper", held_weight=0.5, collision_clearance_m=0.02, collision_arm_arm=False,
@@ -84,15 +83,6 @@ def test_cpp_filter_from_the_performer_gives_pythons_poses(tmp_path):
     assert len(rest.timestamps) == 2
 
 
-def test_the_shipped_example_is_what_calibrate_makes(tmp_path):
-    """examples/cpp/embed/keraal_ctk_performer.toml, which the C++ example runs, is remade by
-    `kinfilter calibrate tests/data/keraal/G3-Kinect-CTK-P1T1-Unknown-C-0.txt --out
-    examples/cpp/embed/keraal_ctk_performer.toml`; it must follow the learner and the defaults."""
-    assert main(["calibrate", str(CTK), "--out", str(tmp_path / "fresh.toml")]) == 0
-    assert (tmp_path / "fresh.toml").read_text(encoding="utf-8") == SHIPPED.read_text(encoding="utf-8"), (
-        f"{SHIPPED} is stale: remake it with `kinfilter calibrate {CTK.relative_to(REPO)} --out {SHIPPED.relative_to(REPO)}`")
-
-
 def _line_of(text: str, start: str) -> int:
     """The 1-based number of the line of ``text`` that starts with ``start``."""
     return next(k for k, line in enumerate(text.splitlines(), 1) if line.startswith(start))
@@ -109,7 +99,8 @@ def _line_of(text: str, start: str) -> int:
 ])
 def test_bad_files_name_the_file_and_the_key(tmp_path, edit, message):
     path = tmp_path / "bad.toml"
-    text = edit(SHIPPED.read_text(encoding="utf-8"))
+    assert main(["calibrate", str(CTK), "--out", str(path)]) == 0
+    text = edit(path.read_text(encoding="utf-8"))
     message = message(text)
     path.write_text(text, encoding="utf-8")
     with pytest.raises(ValueError) as error:
@@ -123,8 +114,8 @@ def test_save_performer_needs_a_filter_that_learned(tmp_path):
     assert not any(tmp_path.iterdir())
 
 
-def test_calibrate_body_learns_the_named_body_of_a_file_of_several(tmp_path, capsys):
-    several = DATA / "azure_kinect" / "azure_offline_processor.json"
+def test_calibrate_body_learns_the_named_body_of_a_file_of_several(tmp_path, capsys, azure_two_bodies):
+    several = azure_two_bodies
     assert main(["calibrate", str(several), "--out", str(tmp_path / "p.toml")]) == 2
     assert "holds bodies [1, 2]; pass body_id= (--body) one of them" in capsys.readouterr().err
     lengths = {}

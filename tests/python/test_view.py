@@ -11,9 +11,9 @@ from kinfilter import _core
 from kinfilter.cli import main
 from kinfilter.view import CONFIDENCE_COLOURS, FLAG_COLOURS, flag_colours
 
-from conftest import DATA, keraal_kinect_path
+from conftest import keraal_kinect_path, recording_path
 
-AZURE = DATA / "azure_kinect" / "azure_positions.csv"
+AZURE = recording_path("azure_kinect/azure_positions.csv")
 # Rerun stores positions as float32: at the recording's 1-3 m that rounds by at most 1.2e-7 m.
 POSITION_TOLERANCE_M = 1e-6
 
@@ -160,11 +160,11 @@ def test_without_a_display_view_saves_the_raw_skeleton_beside_the_working_folder
     assert list(static["/skeleton/raw"]["Points3D:labels"]) == list(_core.profile("kinect_v2").joint_names)
 
 
-def test_view_body_shows_the_named_body_of_a_file_of_several(tmp_path, monkeypatch, capsys):
+def test_view_body_shows_the_named_body_of_a_file_of_several(tmp_path, monkeypatch, capsys, azure_two_bodies):
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     monkeypatch.chdir(tmp_path)
-    several = DATA / "azure_kinect" / "azure_offline_processor.json"
+    several = azure_two_bodies
     assert main(["view", str(several)]) == 2
     assert "holds bodies [1, 2]; pass body_id= (--body) one of them" in capsys.readouterr().err
     for body in (1, 2):
@@ -178,7 +178,7 @@ def test_view_body_shows_the_named_body_of_a_file_of_several(tmp_path, monkeypat
 
 
 def test_a_recording_with_no_tracker_skeleton_is_an_error_naming_it(tmp_path, capsys):
-    targets = DATA / "keraal" / "G3-Vicon-CTK-P1T1-Unknown-C-0.txt"  # rigid-body targets, no joints
+    targets = recording_path("keraal/G3-Vicon-CTK-P1T1-Unknown-C-0.txt")  # rigid-body targets, no joints
     assert main(["view", str(targets), "--save", str(tmp_path / "x.rrd")]) == 2
     assert "path: " in capsys.readouterr().err
     assert not (tmp_path / "x.rrd").exists()

@@ -11,7 +11,7 @@ import pytest
 import kinfilter
 from kinfilter.formats import native
 
-from conftest import DATA, keraal_kinect_path
+from conftest import keraal_kinect_path, recording_path
 
 # The tolerance of the issue: a tenth of a millimetre survives any format's text precision.
 READ_BACK_M = 1e-4
@@ -33,7 +33,7 @@ def test_every_output_reads_back_to_the_filtered_positions(written, azure_filter
 @pytest.fixture(scope="module", params=["keraal", "cmu"])
 def other_filtered(request, tmp_path_factory):
     """KERAAL Kinect v2 and the CMU walk (mapped onto Kinect v2), filtered."""
-    path = keraal_kinect_path("CTK") if request.param == "keraal" else DATA / "cmu_mocap" / "scaled_131_01.bvh"
+    path = keraal_kinect_path("CTK") if request.param == "keraal" else recording_path("cmu_mocap/scaled_131_01.bvh")
     recording = kinfilter.read(path)
     trajectory = kinfilter.Filter(recording.profile).filter_sequence(
         recording.positions, recording.confidence, recording.timestamps)

@@ -1,7 +1,7 @@
 #pragma once
 /// @file keraal.hpp
 /// Reader of the KERAAL data set's Kinect v2 skeleton text files (the recordings in
-/// tests/data/keraal), shared by the capture's skeleton source, the benchmarks and Python's
+/// kinfilter.datasets), shared by the capture's skeleton source, the benchmarks and Python's
 /// kinfilter.read.
 #include <string>
 #include <vector>

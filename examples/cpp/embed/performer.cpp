@@ -2,9 +2,9 @@
 // `kinfilter calibrate` wrote, filters a KERAAL Kinect v2 recording with that model, and checks
 // every output pose has the learned bone lengths.
 //   embed_performer PERFORMER.toml RECORDING.txt
-// The shipped keraal_ctk_performer.toml is remade from the repository's root with
-//   kinfilter calibrate tests/data/keraal/G3-Kinect-CTK-P1T1-Unknown-C-0.txt \
-//     --out examples/cpp/embed/keraal_ctk_performer.toml
+// A performer file comes from a recording, e.g. with the KERAAL CTK trial (kinfilter data says
+// where it is):
+//   kinfilter calibrate G3-Kinect-CTK-P1T1-Unknown-C-0.txt --out ctk_performer.toml
 #include <kinfilter/keraal.hpp>
 #include <kinfilter/performer.hpp>
 #include <kinfilter/pose_filter.hpp>

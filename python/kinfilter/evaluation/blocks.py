@@ -168,6 +168,12 @@ def _simulated_blocks(sim: SimulatedMetrics, heading: str) -> List[Block]:
     return blocks
 
 
+def synthetic_blocks(sim: SimulatedMetrics, title: str) -> List[Block]:
+    """The report of the simulator on the synthetic performer alone."""
+    return ([Heading(1, title)] + _simulated_blocks(sim, "SIMULATED tracker failures on a synthetic performer")
+            + [Figure(sim.figure, "SIMULATED: camera distance of the left hand.")])
+
+
 def aggregate_blocks(metrics: AggregateMetrics) -> List[Block]:
     blocks = [
         Heading(1, "kinfilter evaluation: all paired KERAAL trials"),

@@ -12,7 +12,7 @@ from typing import Callable, List, Optional, Tuple
 
 from kinfilter.evaluation import ablation, experiment1, experiment2, simulate
 from kinfilter.evaluation.aggregate import aggregate, goals
-from kinfilter.evaluation.blocks import aggregate_blocks, trial_blocks
+from kinfilter.evaluation.blocks import aggregate_blocks, synthetic_blocks, trial_blocks
 from kinfilter.evaluation.figures import camera_distance_figure, trial_figures
 from kinfilter.evaluation.metrics import AggregateMetrics, SimulatedMetrics, TrialMetrics
 from kinfilter.evaluation.render import write_report
@@ -81,6 +81,21 @@ def evaluate_simulated_bvh(bvh_path: Path, out_dir: Path, progress: Progress = _
     figure = camera_distance_figure(Path(out_dir) / "fig8_simulated_cmu_hand.png", trial, streams,
                                     "SIMULATED (CMU walk, side view): camera distance of the left (far) hand")
     return dataclasses.replace(metrics, figure=figure.name)
+
+
+def evaluate_synthetic(out_dir: Path, progress: Progress = _quiet, title: str = "") -> SimulatedMetrics:
+    """The failure simulator on the project's own synthetic performer (no recording needed):
+    every stream against the clean motion; writes the report files and the plot into ``out_dir``."""
+    source = "the synthetic performer (evaluation/simulate.py's synthetic_clean), seen from the front"
+    trial = simulate.simulate(simulate.synthetic_clean(), source=source)
+    metrics, streams = simulate.evaluate(trial, lambda m: progress(f"[simulated] {m}"))
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    figure = camera_distance_figure(out_dir / "fig8_simulated_hand.png", trial, streams,
+                                    "SIMULATED (synthetic performer): camera distance of the left hand")
+    metrics = dataclasses.replace(metrics, figure=figure.name)
+    write_report(out_dir, metrics, synthetic_blocks(metrics, title or "kinfilter evaluation: a simulated tracker"))
+    return metrics
 
 
 def evaluate_folder(folder: Path, out_dir: Path, bvh_path: Optional[Path] = None,

@@ -17,6 +17,7 @@ Failure modes, each with its setting in :class:`FailureSettings`:
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 from typing import Callable, Dict, Tuple
 
 import numpy as np
@@ -94,6 +95,67 @@ def cmu_clean(bvh: Recording, distance_m: float = 3.0, camera_height_m: float = 
     target = np.array([middle[0], camera_height_m, middle[2]])
     return Recording(camera_view(positions, camera, target), np.ones(positions.shape[:2]),
                      bvh.timestamps, "kinect_v2", tuple(profile.joint_names))
+
+
+STANDING_POSE = Path(__file__).with_name("standing_kinect_v2.csv")
+
+
+def standing_pose() -> Recording:
+    """The standing Kinect v2 pose (``standing_kinect_v2.csv``, the project's own) as a one-frame
+    recording: camera frame, metres, the performer 2.5 m away and facing the camera."""
+    profile = _core.profile("kinect_v2")
+    pose = np.full((profile.joint_count, 3), np.nan)
+    rows = [line for line in STANDING_POSE.read_text(encoding="utf-8").splitlines() if not line.startswith("#")]
+    for row in rows[1:]:
+        name, *xyz = row.split(",")
+        pose[profile.joint_index(name)] = [float(v) for v in xyz]
+    if not np.isfinite(pose).all():
+        raise ValueError(f"{STANDING_POSE}: expected every joint of the kinect_v2 profile")
+    return Recording(pose[None], np.ones((1, profile.joint_count)), np.zeros(1), "kinect_v2",
+                     tuple(profile.joint_names))
+
+
+def _rotation(axis, angle_rad):
+    """(T, 3, 3) rotations by ``angle_rad`` (T,) about the unit ``axis`` ((3,) or (T, 3)): Rodrigues."""
+    axis = np.broadcast_to(np.asarray(axis, float), (len(angle_rad), 3))
+    k = np.zeros((len(angle_rad), 3, 3))
+    k[:, 0, 1], k[:, 0, 2], k[:, 1, 2] = -axis[:, 2], axis[:, 1], -axis[:, 0]
+    k -= k.transpose(0, 2, 1)
+    s, c = np.sin(angle_rad)[:, None, None], np.cos(angle_rad)[:, None, None]
+    return np.eye(3) + s * k + (1 - c) * k @ k
+
+
+def _turn(x, joints, pivot, rotation):
+    """Rotates ``joints`` of ``x`` (T, J, 3) in place about ``pivot`` (T, 3) by ``rotation`` (T, 3, 3)."""
+    x[:, joints] = pivot[:, None] + np.einsum("tij,tkj->tki", rotation, x[:, joints] - pivot[:, None])
+
+
+def synthetic_clean(duration_s: float = 12.0, rate_hz: float = 30.0) -> Recording:
+    """Clean motion the project makes itself, for a demo with no recording at hand: the standing
+    pose's performer raising, bending and swinging both arms forward and back while the trunk
+    turns +-60 degrees, so the far arm passes behind it. Every bone keeps its length (each segment only
+    rotates about its parent joint), camera frame, metres."""
+    rest = standing_pose()
+    names = list(rest.joint_names)
+    index = {n: i for i, n in enumerate(names)}
+    t = np.arange(int(round(duration_s * rate_hz))) / rate_hz
+    x = np.repeat(rest.positions, len(t), axis=0)
+    right, up, toward_camera = np.eye(3)[0], np.eye(3)[1], -np.eye(3)[2]
+    for side, sign, phase in (("Left", -1.0, 0.0), ("Right", 1.0, np.pi)):
+        arm = [index[f"{p}{side}"] for p in ("Elbow",) + _HAND]
+        forearm = arm[1:]
+        shoulder, elbow = x[:, index[f"Shoulder{side}"]].copy(), index[f"Elbow{side}"]
+        raise_rad = np.radians(55.0) * (1 - np.cos(2 * np.pi * t / 4.0 + phase))  # 0-110 deg sideways, 4 s
+        reach_rad = np.radians(-40.0 + 55.0 * (1 - np.cos(2 * np.pi * t / 3.0 + phase)))  # 40 back to 70 forward, 3 s
+        bend_rad = np.radians(10.0 + 45.0 * (1 - np.cos(2 * np.pi * t / 2.5 + phase)))  # 10-100 deg, 2.5 s
+        # Abduction about the forward axis (its sign takes each arm away from the trunk), then flexion
+        # about the lateral axis, then the elbow about the upper arm's own lateral axis.
+        shoulder_rotation = _rotation(right, reach_rad) @ _rotation(toward_camera, -sign * raise_rad)
+        _turn(x, arm, shoulder, shoulder_rotation)
+        _turn(x, forearm, x[:, elbow], _rotation(shoulder_rotation @ right, bend_rad))
+    upper_body = [index[n] for n in names if not n.startswith(("Hip", "Knee", "Ankle", "Foot", "SpineBase"))]
+    _turn(x, upper_body, x[:, index["SpineBase"]], _rotation(up, np.radians(60.0) * np.sin(2 * np.pi * t / 6.0)))
+    return Recording(x, np.ones(x.shape[:2]), t, "kinect_v2", tuple(names))
 
 
 def _smooth_noise(rng, shape, sd, frames_correlation=5):
