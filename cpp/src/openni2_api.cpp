@@ -62,7 +62,7 @@ const OpenNI2Api& openni2_api(const std::string& library_path) {
     const char* why = dlerror();
     throw CaptureError("OpenNI2 is not available: cannot load " + wanted + " (" +
                        (why ? why : "unknown reason") +
-                       "); install Debian libopenni2-0 or pass the library's path");
+                       "); install it (apt-get install libopenni2-0) or pass the library's path");
   }
   OpenNI2Api a{};
   resolve(handle, "oniInitialize", a.initialize);
