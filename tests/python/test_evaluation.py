@@ -287,6 +287,40 @@ def test_cli_eval_refuses_a_file_as_its_report_folder(tmp_path, capsys):
     assert "argument --out: expected a folder for the report, got the file" in capsys.readouterr().err
 
 
+def test_demo_offline_with_no_recording_says_so_and_runs_on_the_simulated_tracker(tmp_path, monkeypatch, capsys):
+    from matplotlib.image import imread
+
+    from kinfilter import datasets
+
+    monkeypatch.setenv(datasets.DATA_ENV, str(tmp_path / "no_data"))
+    monkeypatch.setenv(datasets.CACHE_ENV, str(tmp_path / "empty_cache"))
+    monkeypatch.setenv(datasets.OFFLINE_ENV, "1")
+    out = tmp_path / "demo"
+    assert main(["demo", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out.splitlines()
+    assert printed[0] == ("kinfilter demo: the KERAAL CTK recording is not on this machine and could not be "
+                          "downloaded, so the demo runs on a simulated tracker; get the real one with `kinfilter data "
+                          "--fetch`, or set $KINFILTER_DATA to a folder that holds keraal/")
+    assert printed[1].startswith("SIMULATED: the synthetic performer") and printed[-1] == f"report: {out / 'report.html'}"
+    metrics = from_json(SimulatedMetrics, json.loads((out / "metrics.json").read_text()))
+    assert metrics.frames == 360 and all(metrics.events_frames[mode] > 0 for mode in metrics.events_frames)
+    # Every stream scored, and the model's lengths beat the simulated tracker's where it matters.
+    assert metrics.streams["adaptive_lengths"]["WristLeft"].mean_cm < metrics.streams["raw"]["WristLeft"].mean_cm
+    assert f'<img src="{metrics.figure}"' in (out / "report.html").read_text()
+    assert imread(out / metrics.figure).shape[0] > 100
+
+
+def test_the_synthetic_performer_keeps_its_bones_and_turns_its_far_arm_behind_the_trunk():
+    clean = simulate.synthetic_clean()
+    names = list(clean.joint_names)
+    for a, b in (("ShoulderLeft", "ElbowLeft"), ("ElbowRight", "WristRight"), ("SpineBase", "SpineMid"),
+                 ("SpineShoulder", "ShoulderLeft"), ("WristLeft", "HandTipLeft")):
+        lengths = np.linalg.norm(clean.positions[:, names.index(a)] - clean.positions[:, names.index(b)], axis=1)
+        assert np.ptp(lengths) < 1e-9, (a, b)
+    assert clean.timestamps[1] == pytest.approx(1 / 30.0)
+    assert simulate.simulate(clean).events["hidden"].any()
+
+
 def test_demo_report_shows_the_poses_in_pictures_the_html_references(tmp_path):
     from matplotlib.image import imread
 
