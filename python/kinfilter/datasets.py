@@ -147,6 +147,7 @@ def _download(name: str, expected: str, target: Path) -> Path:
 
     url = _url(name)
     print(f"kinfilter: downloading {name} ({SOURCES[name.split('/', 1)[0]].licence}) from {url}", file=sys.stderr)
+    pooch.get_logger().setLevel("WARNING")  # its own note of the download would repeat the line above
     try:
         fetched = pooch.retrieve(url, known_hash=f"sha256:{expected}", fname=target.name, path=target.parent,
                                  downloader=pooch.HTTPDownloader(timeout=DOWNLOAD_TIMEOUT_S, progressbar=sys.stderr.isatty()))
