@@ -227,7 +227,7 @@ def add_command(commands) -> None:
     from kinfilter.cli_filter import add_body_option
 
     command = commands.add_parser("bench", help="every stream's cost per frame, and its accuracy with a reference")
-    command.add_argument("recordings", nargs="*", help="tracker recordings (default: the bundled KERAAL trials)")
+    command.add_argument("recordings", nargs="*", help="tracker recordings (default: the three KERAAL trials, kinfilter data)")
     command.add_argument("--repeats", type=int, default=REPEATS, help="interleaved passes (default: %(default)s)")
     command.add_argument("--json", help="also write the figures to this JSON file")
     add_body_option(command, "time (default: each of them)")

@@ -66,8 +66,8 @@ HIERARCHIES: Dict[str, Tuple[Tuple[str, str], ...]] = {
 }
 
 # Named mappings: the profile they fill, and for each of its joints the source joint feeding it.
-# "cmu": the CMU motion-capture database's skeleton as its BVH conversions name it (the bundled
-# tests/data/cmu_mocap file); it has no hand tip, so a Kinect hand and hand tip share the fingers.
+# "cmu": the CMU motion-capture database's skeleton as its BVH conversions name it (kinfilter.datasets'
+# cmu_mocap file); it has no hand tip, so a Kinect hand and hand tip share the fingers.
 MAPPINGS: Dict[str, Tuple[str, Dict[str, str]]] = {
     "cmu": ("kinect_v2", {
         "SpineBase": "Hips", "SpineMid": "Chest", "Neck": "Neck", "Head": "Head",
