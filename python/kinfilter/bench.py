@@ -235,10 +235,10 @@ def add_command(commands) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from kinfilter.cli import _progress
+    from kinfilter.cli_common import progress
 
     paths = [Path(p) for p in args.recordings] or default_recordings()
-    document = bench(paths, args.repeats, _progress, args.body)
+    document = bench(paths, args.repeats, progress, args.body)
     print(table(document))
     if args.json is not None:
         Path(args.json).write_text(json.dumps(document, indent=1) + "\n")

@@ -11,6 +11,7 @@ from pathlib import Path
 from typing import List, Optional, Sequence
 
 from kinfilter import bench, cli_capture, cli_filter, cli_live
+from kinfilter.cli_common import in_flags, progress
 from kinfilter._core import CaptureError
 from kinfilter.datasets import DatasetError
 
@@ -31,10 +32,6 @@ def _report_folder_of_run(out: str):
         raise
 
 
-def _progress(message: str) -> None:
-    print(message, file=sys.stderr, flush=True)
-
-
 class _TrialBar:
     """A progress bar over an evaluation's trials, driven by its progress messages: a message
     naming a trial it has not seen (``[CTK-P1T1-...] reading ...``) starts the next one."""
@@ -53,7 +50,7 @@ class _TrialBar:
             self._trials.append(trial)
         self._bar.set_postfix_str(message[:60], refresh=True)
         if self._bar.disable:
-            _progress(message)
+            progress(message)
 
     def close(self) -> None:
         if self._trials:
@@ -75,21 +72,6 @@ def _print_table1(streams, goals) -> None:
         print(f"goal: {goal.goal}: {measured} ({goal.target}): {goal.status}")
 
 
-def count_of(unit: str, units: str):
-    """An argparse type: a whole number of ``units``, at least 1."""
-
-    def count(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected a whole number of {units}, got {text!r}") from None
-        if value < 1:
-            raise argparse.ArgumentTypeError(f"expected at least 1 {unit}, got {value}")
-        return value
-
-    return count
-
-
 def _calibrate(args: argparse.Namespace) -> int:
     from kinfilter.config import Config
     from kinfilter.performer import calibrate
@@ -103,6 +85,7 @@ def _calibrate(args: argparse.Namespace) -> int:
 
 def _demo(args: argparse.Namespace) -> int:
     from kinfilter import datasets
+    from kinfilter.evaluation import ablation
     from kinfilter.evaluation.report import evaluate_synthetic, evaluate_trial
 
     try:
@@ -112,17 +95,20 @@ def _demo(args: argparse.Namespace) -> int:
               f"so the demo runs on a simulated tracker; get the real one with `kinfilter data --fetch`, "
               f"or set ${datasets.DATA_ENV} to a folder that holds keraal/")
         with _report_folder_of_run(args.out) as out:
-            metrics = evaluate_synthetic(out, _progress, title="kinfilter demo: a simulated tracker")
+            metrics = evaluate_synthetic(out, progress, title="kinfilter demo: a simulated tracker")
         print(f"SIMULATED: {metrics.source}, {metrics.frames} frames")
         _print_table1(metrics.streams, [])
     else:
         with _report_folder_of_run(args.out) as out:
-            metrics = evaluate_trial(kinect, vicon, out, _progress,
+            metrics = evaluate_trial(kinect, vicon, out, progress,
                                      title=f"kinfilter demo: Experiment 1 on the KERAAL {DEMO_TRIAL} trial")
         alignment = metrics.experiment1.alignment
         print(f"KERAAL {metrics.trial}: Kinect v2 against SCoRE joint centres of the ART targets "
               f"(alignment residual {alignment.residual_m * 100:.1f} cm, shift {alignment.shift_s * 1e3:.0f} ms)")
-        _print_table1(metrics.experiment1.streams, metrics.goals)
+        # The goals the defaults are held to (README, "Beyond the paper") that one trial measures.
+        stage_goals = ablation.goals({metrics.trial: metrics.ablation},
+                                     {metrics.trial: metrics.experiment1.limb_length_errors_mm})
+        _print_table1(metrics.experiment1.streams, [g for g in stage_goals if g.measured is not None])
     print(f"report: {Path(args.out).resolve() / 'report.html'}")
     return 0
 
@@ -146,7 +132,7 @@ def _eval_keraal(args: argparse.Namespace) -> int:
     from kinfilter.evaluation.report import evaluate_trial
 
     with _report_folder_of_run(args.out) as out:
-        metrics = evaluate_trial(Path(args.kinect), Path(args.vicon), out, _progress)
+        metrics = evaluate_trial(Path(args.kinect), Path(args.vicon), out, progress)
     _print_table1(metrics.experiment1.streams, metrics.goals)
     print(f"report: {Path(args.out).resolve() / 'report.html'}")
     return 0
@@ -197,7 +183,9 @@ def _report_folder(text: str) -> str:
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    parser = _OneLineErrors(prog="kinfilter", description=__doc__)
+    parser = _OneLineErrors(prog="kinfilter", description="Skeleton-tracker recordings made physically possible: "
+                            "filter them, evaluate against ground truth, capture and filter live. "
+                            "`kinfilter COMMAND --help` tells each command's arguments.")
     parser.add_argument("--version", action="version", version=f"kinfilter {metadata.version('kinfilter')}")
     commands = parser.add_subparsers(dest="command", required=True)
     cli_filter.add_command(commands)
@@ -246,10 +234,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     try:
         return args.run(args)
     except (CaptureError, DatasetError) as error:
-        print(f"kinfilter: {error}", file=sys.stderr)
+        print(f"kinfilter: {in_flags(str(error))}", file=sys.stderr)
         return 2
     except (ValueError, KeyError, ImportError, OSError) as error:
-        print(f"kinfilter: error: {error}", file=sys.stderr)
+        print(f"kinfilter: error: {in_flags(str(error))}", file=sys.stderr)
         return 2
 
 

@@ -59,7 +59,7 @@ def _oni_path(text: str) -> str:
 
 def add_command(commands) -> None:
     """``kinfilter capture list | record URI OUT.oni --frames N | info FILE.oni``."""
-    from kinfilter.cli import count_of
+    from kinfilter.cli_common import count_of
 
     group = commands.add_parser("capture", help="OpenNI2 devices and .oni recordings")
     sub = group.add_subparsers(dest="capture_command", required=True)

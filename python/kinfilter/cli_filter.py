@@ -10,6 +10,8 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import List, Optional, Sequence, Tuple
 
+from kinfilter.cli_common import in_flags
+
 
 @dataclasses.dataclass(frozen=True)
 class _Job:
@@ -55,21 +57,30 @@ def _filter_file(job: _Job) -> Tuple[str, str, str]:
             trajectories = {None: kinfilter.Filter(profile, config).filter_sequence(
                 first.positions, first.confidence, first.timestamps)}
             targets = {None: job.target}
-        done = []
+    except (ValueError, KeyError, OSError, ImportError, RuntimeError) as error:  # RuntimeError: the C++ core's
+        return "error", _naming(job.source, error), ""
+    done = []
+    try:
         for body, trajectory in trajectories.items():
-            kinfilter.write(targets[body], trajectory, profile, job.output_format)
+            target = targets[body]
+            kinfilter.write(target, trajectory, profile, job.output_format)
             if job.view:  # beside the output, as kinfilter view --filtered --save lays it out
                 from kinfilter.view import log_recording
 
+                target = target.with_suffix(".rrd")
                 log_recording(dataclasses.replace(recordings[body], profile=profile), trajectory,
-                              f"kinfilter filter {job.source.name}", save=targets[body].with_suffix(".rrd"))
+                              f"kinfilter filter {job.source.name}", save=target)
             done.append(f"{job.source} -> {targets[body]} ({len(trajectory.timestamps)} frames, {profile})")
-    except (ValueError, KeyError, OSError, ImportError, RuntimeError) as error:  # RuntimeError: the C++ core's
-        message = str(error.args[0]) if isinstance(error, KeyError) and error.args else str(error)
-        if str(job.source) not in message:
-            message = f"{str(job.source)!r}: {message}"
-        return "error", message, ""
+    except (ValueError, KeyError, OSError, ImportError, RuntimeError) as error:  # writing: the output is at fault
+        return "error", _naming(target, error), ""
     return "ok", "; ".join(done), first.note
+
+
+def _naming(path: Path, error: Exception) -> str:
+    """The error's message, in the command line's words, naming ``path`` (the input while reading
+    and filtering, the output while writing) unless it does already."""
+    message = str(error.args[0]) if isinstance(error, KeyError) and error.args else str(error)
+    return in_flags(message if str(path) in message else f"{str(path)!r}: {message}")
 
 
 def _recordings(inputs: Sequence[str]) -> Tuple[List[Path], bool]:
@@ -91,6 +102,8 @@ def _filter(args: argparse.Namespace) -> int:
     import kinfilter
     from kinfilter.formats import UNITS_M, output_format
 
+    if args.profile is not None and args.profile not in kinfilter.profile_names():
+        raise ValueError(f"--profile: expected one of {list(kinfilter.profile_names())}, got {args.profile!r}")
     if args.config is not None:
         kinfilter.Config.load(args.config)  # a bad config fails once, before any file
     if args.output_rate is not None:  # Config validates the rate: a bad one fails once too
@@ -112,24 +125,33 @@ def _filter(args: argparse.Namespace) -> int:
         out.mkdir(parents=True, exist_ok=True)
         targets = [out / f"{f.stem}.{name}" for f in files]
     else:
+        if out.is_dir():
+            raise ValueError(f"--out: {str(out)!r} is a folder; one recording goes into a file (such as "
+                             f"{str(out / files[0].with_suffix('.csv').name)!r}), several into a folder with --format")
         name = output_format(out, args.format)
+        out.parent.mkdir(parents=True, exist_ok=True)  # as for several recordings
         targets = [out]
     jobs = [_Job(f, t, name, args.input_format, args.profile, None if args.config is None else Path(args.config),
                  args.output_rate, unit_m, args.body, args.view) for f, t in zip(files, targets)]
     failed = 0
+    notes_told = {}  # note -> the file it was told for: a batch's files often share one
+    notes_repeated = 0
     from tqdm import tqdm
 
     with tqdm(total=len(jobs), unit="file", file=sys.stderr, disable=None if batch else True) as bar:
         def report(result: Tuple[str, str, str]) -> None:
-            nonlocal failed
+            nonlocal failed, notes_repeated
             status, message, note = result
             if status == "ok":
                 bar.write(message, file=sys.stdout)
             else:
                 failed += 1
                 bar.write(f"kinfilter: error: {message}", file=sys.stderr)
-            if note:
-                bar.write(f"kinfilter: note: {message.split(' -> ')[0]}: {note}", file=sys.stderr)
+            if note in notes_told:
+                notes_repeated += 1
+            elif note:
+                notes_told[note] = message.split(" -> ")[0]
+                bar.write(f"kinfilter: note: {notes_told[note]}: {in_flags(note)}", file=sys.stderr)
             bar.update(1)
 
         if args.jobs == 1 or len(jobs) == 1:
@@ -141,6 +163,8 @@ def _filter(args: argparse.Namespace) -> int:
                     report(result)
     if failed and batch:
         print(f"kinfilter: {failed} of {len(jobs)} recordings failed", file=sys.stderr)
+    if notes_repeated:
+        print(f"kinfilter: note: the same for {notes_repeated} more recording(s)", file=sys.stderr)
     return 2 if failed else 0
 
 
@@ -168,7 +192,7 @@ def add_body_option(command, what: str) -> None:
 
 def add_command(commands) -> None:
     """``kinfilter filter IN... --out OUT [--format F] [--jobs N] ...``."""
-    from kinfilter.cli import count_of
+    from kinfilter.cli_common import count_of
     from kinfilter.formats import FORMAT_NAMES, OUTPUT_FORMATS, UNITS_M
 
     command = commands.add_parser(
@@ -185,7 +209,8 @@ def add_command(commands) -> None:
     command.add_argument("--output-rate", type=_rate_hz, metavar="HZ",
                          help="resample the filtered poses to this rate (default: one pose per input frame)")
     command.add_argument("--unit", metavar="UNIT",
-                         help=f"a BVH file's unit: {', '.join(UNITS_M)} or metres (default: from the skeleton's size)")
+                         help=f"a BVH file's unit: one of {', '.join(UNITS_M)}, or its length in metres such as 0.0254 "
+                              f"(default: from the skeleton's size)")
     add_body_option(command, "filter (default: each of them, into its own output)")
     command.add_argument("--view", action="store_true",
                          help="also save a Rerun recording of raw and filtered skeletons beside each output (.rrd)")

@@ -56,7 +56,7 @@ def _live(args: argparse.Namespace) -> int:
 
 
 def add_command(commands) -> None:
-    from kinfilter.cli import count_of
+    from kinfilter.cli_common import count_of
 
     command = commands.add_parser("live", help="filter an OpenNI2 camera or .oni recording live (MediaPipe skeletons)")
     command.add_argument("uri", nargs="?", default="", help="device URI or .oni file (default: the first device)")

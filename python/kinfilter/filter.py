@@ -16,7 +16,12 @@ BONE_NAMES: tuple = tuple(_core.bone_names())
 JOINT_ANGLE_NAMES: tuple = tuple(_core.joint_angle_names())
 
 
-@dataclasses.dataclass(frozen=True)
+def time_span(timestamps: np.ndarray) -> str:
+    """A sequence's first and last time, for the summaries that stand in for the arrays."""
+    return f"{timestamps[0]:.3f}-{timestamps[-1]:.3f} s" if len(timestamps) else "no time"
+
+
+@dataclasses.dataclass(frozen=True, repr=False)
 class Pose:
     """One filtered pose.
 
@@ -31,8 +36,11 @@ class Pose:
     flags: np.ndarray
     t_s: float
 
+    def __repr__(self) -> str:  # a summary: the arrays' numbers would fill the screen
+        return f"Pose(t_s={self.t_s:.3f}, {len(self.positions)} joints)"
 
-@dataclasses.dataclass(frozen=True)
+
+@dataclasses.dataclass(frozen=True, repr=False)
 class Trajectory:
     """A filtered sequence: positions (T, J, 3) m, joint_angles (T, A) rad, flags (T, J),
     timestamps (T,) s. At the input rate there is one pose per input frame, at its timestamp.
@@ -47,6 +55,10 @@ class Trajectory:
     timestamps: np.ndarray
     bone_lengths: Optional[np.ndarray] = None
     learning: Optional[LearnedSequence] = None
+
+    def __repr__(self) -> str:
+        return (f"Trajectory({len(self.timestamps)} poses x {self.positions.shape[1]} joints, "
+                f"{time_span(self.timestamps)})")
 
 
 def _real_array(value, name: str) -> np.ndarray:

@@ -23,6 +23,9 @@ oldest frames.
 from __future__ import annotations
 
 import dataclasses
+import os
+import sys
+import tempfile
 from typing import Callable, List, Optional
 
 import numpy as np
@@ -116,6 +119,30 @@ def lift_landmarks(landmarks_px: np.ndarray, visibility: np.ndarray, depth: np.n
     return _core.Skeleton(user_id=0, positions_m=positions, confidence=confidence)
 
 
+class _HeldSetUpNotes:
+    """Holds back what MediaPipe's C++ core writes to the process's stderr while its graph sets
+    up: TFLite's and absl's INFO and W lines, which no setting silences (absl writes them before
+    its logging is initialised) and which its threads write from the graph's start until the
+    first image is through. ``release(failed=True)`` writes them out after all."""
+
+    def __init__(self) -> None:
+        sys.stderr.flush()
+        self._saved = os.dup(2)
+        self._held = tempfile.TemporaryFile()
+        os.dup2(self._held.fileno(), 2)
+
+    def release(self, failed: bool = False) -> None:
+        if self._saved is None:
+            return
+        os.dup2(self._saved, 2)
+        os.close(self._saved)
+        self._saved = None
+        if failed:
+            self._held.seek(0)
+            sys.stderr.write(self._held.read().decode(errors="replace"))
+        self._held.close()
+
+
 class MediaPipeSkeletonSource:
     """MediaPipe Pose on each frame's colour image, lifted to 3D with its depth map; one person.
 
@@ -142,10 +169,15 @@ class MediaPipeSkeletonSource:
         # Video mode (not static images): each frame starts from the previous frame's landmarks.
         # MediaPipe's own smoothing is off: it lags, and the filter smooths in the model's
         # coordinates, where the result stays a valid pose.
-        self._pose = pose.Pose(static_image_mode=False, model_complexity=MODEL_COMPLEXITY,
-                               smooth_landmarks=False, enable_segmentation=False,
-                               min_detection_confidence=min_detection_confidence,
-                               min_tracking_confidence=min_tracking_confidence)
+        self._set_up_notes = _HeldSetUpNotes()
+        try:
+            self._pose = pose.Pose(static_image_mode=False, model_complexity=MODEL_COMPLEXITY,
+                                   smooth_landmarks=False, enable_segmentation=False,
+                                   min_detection_confidence=min_detection_confidence,
+                                   min_tracking_confidence=min_tracking_confidence)
+        except BaseException:
+            self._set_up_notes.release(failed=True)
+            raise
 
     @property
     def profile(self) -> _core.SkeletonProfile:
@@ -156,7 +188,12 @@ class MediaPipeSkeletonSource:
         (33,)), or None when it finds nobody."""
         if color.ndim != 3 or color.shape[2] != 3 or color.dtype != np.uint8:
             raise ValueError(f"color: expected an (H, W, 3) uint8 RGB image, got {color.dtype} {color.shape}")
-        found = self._pose.process(np.ascontiguousarray(color)).pose_landmarks
+        try:
+            found = self._pose.process(np.ascontiguousarray(color)).pose_landmarks
+        except BaseException:
+            self._set_up_notes.release(failed=True)
+            raise
+        self._set_up_notes.release()  # the first image is through: the set-up has said all it says
         if found is None:
             return None
         height, width = color.shape[:2]
@@ -182,6 +219,7 @@ class MediaPipeSkeletonSource:
 
     def close(self) -> None:
         """Frees MediaPipe's graph."""
+        self._set_up_notes.release()
         self._pose.close()
 
     def __enter__(self) -> "MediaPipeSkeletonSource":

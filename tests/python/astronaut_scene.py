@@ -76,3 +76,12 @@ def write_scene(folder: Path) -> tuple:
     color_path.write_bytes(b"P6\n%d %d\n255\n" % (SIZE_PX, SIZE_PX) + rgb.tobytes())
     depth_path.write_bytes(b"P5\n%d %d\n65535\n" % (SIZE_PX, SIZE_PX) + depth_map_mm().astype(">u2").tobytes())
     return color_path, depth_path
+
+
+if __name__ == "__main__":  # examples/live_without_a_camera.sh: the scene's files into a folder
+    import sys
+
+    out = Path(sys.argv[1])
+    out.mkdir(parents=True, exist_ok=True)
+    for path in write_scene(out):
+        print(path)

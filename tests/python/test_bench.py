@@ -129,7 +129,7 @@ def test_bench_times_each_body_of_a_file_of_several_or_the_one_named(tmp_path, c
     assert main(["bench", str(several), "--repeats", "1", "--body", "7"]) == 2
     assert "7" in capsys.readouterr().err
     assert main(["bench", str(keraal_kinect_path("CTK")), "--repeats", "1", "--body", "1"]) == 2
-    assert "body_id: applies to" in capsys.readouterr().err
+    assert "--body: applies to" in capsys.readouterr().err
 
 
 def test_bench_errors_name_the_argument(tmp_path, capsys):

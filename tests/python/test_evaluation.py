@@ -321,11 +321,15 @@ def test_the_synthetic_performer_keeps_its_bones_and_turns_its_far_arm_behind_th
     assert simulate.simulate(clean).events["hidden"].any()
 
 
-def test_demo_report_shows_the_poses_in_pictures_the_html_references(tmp_path):
+def test_demo_report_shows_the_poses_in_pictures_the_html_references(tmp_path, capsys):
     from matplotlib.image import imread
 
     out = tmp_path / "demo"
     assert main(["demo", "--out", str(out)]) == 0
+    # Its verdict: the goals the defaults are held to (the README's) that the one trial measures.
+    verdict = [line.split(": ")[1] for line in capsys.readouterr().out.splitlines() if line.startswith("goal: ")]
+    assert verdict == ["CTK", "jitter on every trial (the largest)", "added lag against raw on every trial (the largest)",
+                       "learned arm lengths against SCoRE's, mean |difference| over every arm bone of every trial"]
     html_text = (out / "report.html").read_text()
     pictures = sorted(out.glob("*.png"))
     names = {p.name for p in pictures}

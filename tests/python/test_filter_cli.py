@@ -169,7 +169,7 @@ def test_a_batch_goes_on_past_a_bad_file_and_exits_2(recordings_folder, tmp_path
      "fit no profile or named mapping; pass --profile"),
     (["filter", str(AZURE), "--profile", "kinect_v2", "--out", "x.csv"], "--profile kinect_v2: the file says"),
     (["filter", str(CMU), "--unit", "furlong", "--out", "x.csv"], "--unit: expected a unit name"),
-    (["filter", str(AZURE), "--body", "3", "--out", "x.csv"], "body_id: expected one of the file's bodies [1]"),
+    (["filter", str(AZURE), "--body", "3", "--out", "x.csv"], "--body: expected one of the file's bodies [1]"),
     (["filter", "no_such.txt", "--out", "x.csv"], "path: expected an existing file, got nothing at 'no_such.txt'"),
     (["filter", str(AZURE), "--input-format", "bvh", "--out", "x.csv"], "azure_positions.csv': line 1: a BVH file"),
     (["filter", str(keraal_kinect_path("CTK").parent), "--out", "x.csv"], "--format: several recordings go into the folder"),
@@ -250,3 +250,66 @@ def test_profile_names_the_layout_of_a_file_that_does_not_say(tmp_path, capsys):
     assert main(["filter", str(anonymous), "--profile", "kinect_v2", "--out", str(tmp_path / "named.npz")]) == 0
     named = kinfilter.read(tmp_path / "named.npz")
     assert named.profile == "kinect_v2" and named.positions.shape[1] == 25
+
+
+def test_one_output_into_a_folder_not_there_yet_makes_it(tmp_path, capsys):
+    out = tmp_path / "new" / "deeper" / "x.csv"
+    assert main(["filter", str(AZURE), "--out", str(out)]) == 0
+    assert kinfilter.read(out).positions.shape == (1105, 32, 3)
+
+
+@pytest.mark.parametrize("args,message", [
+    (["--out", "."], "--out: '.' is a folder; one recording goes into a file (such as 'azure_positions.csv'), "
+                     "several into a folder with --format"),
+    (["--profile", "nosuch", "--out", "x.csv"], "--profile: expected one of ['azure_kinect', 'blazepose', "
+                                                "'kinect_v2', 'openni'], got 'nosuch'"),
+])
+def test_argument_errors_name_the_argument_not_the_file(tmp_path, args, message):
+    result = _kinfilter("filter", AZURE, *args, cwd=tmp_path)
+    assert (result.returncode, result.stderr) == (2, f"kinfilter: error: {message}\n")
+    assert not any(tmp_path.iterdir())
+
+
+def test_a_writer_that_cannot_write_names_the_output(tmp_path):
+    """The C3D writer without ezc3d: the output is at fault, not the input."""
+    blocked = ("import sys; sys.modules['ezc3d'] = None; from kinfilter.cli import main; "
+               f"sys.exit(main(['filter', {str(AZURE)!r}, '--out', 'x.c3d']))")
+    result = subprocess.run([sys.executable, "-c", blocked], capture_output=True, text=True, cwd=tmp_path,
+                            timeout=SCRIPT_TIMEOUT_S)
+    assert result.returncode == 2
+    assert result.stderr == "kinfilter: error: 'x.c3d': C3D files need ezc3d: pip install 'kinfilter[c3d]' (or pip install ezc3d)\n"
+    assert not any(tmp_path.iterdir())
+
+
+def test_the_command_line_speaks_in_flags_and_tells_a_batchs_shared_note_once(tmp_path):
+    folder = tmp_path / "walks"
+    folder.mkdir()
+    for name in ("a", "b", "c"):
+        shutil.copy(CMU, folder / f"{name}.bvh")
+    result = _kinfilter("filter", folder, "--out", tmp_path / "out", "--format", "csv")
+    assert result.returncode == 0, result.stderr
+    notes = [line for line in result.stderr.splitlines() if line.startswith("kinfilter: note: ")]
+    assert notes == [f"kinfilter: note: {folder / 'a.bvh'}: BVH unit taken as m (1 m) from the skeleton's size; "
+                     "pass --unit if it is another; joints mapped from the 'cmu' skeleton onto the 'kinect_v2' profile",
+                     "kinfilter: note: the same for 2 more recording(s)"]
+    several = _kinfilter("view", AZURE, "--body", "3", cwd=tmp_path)
+    assert "body_id" not in several.stderr and "--body" in several.stderr, several.stderr
+
+
+def test_help_reads_as_plain_text():
+    top = _kinfilter("--help").stdout
+    assert "``" not in top and "kinfilter COMMAND --help" in top
+    unit = _kinfilter("filter", "--help").stdout
+    assert "or its length in metres such as 0.0254" in " ".join(unit.split())
+
+
+def test_printed_recordings_poses_and_trajectories_are_one_line_summaries():
+    recording = kinfilter.read(AZURE)
+    t = recording.timestamps
+    assert repr(recording) == f"Recording(azure_kinect, 1105 frames x 32 joints, {t[0]:.3f}-{t[-1]:.3f} s)"
+    f = kinfilter.Filter(recording.profile)
+    poses = [f.update(p, c, t) for p, c, t in zip(recording.positions[:4], recording.confidence[:4],
+                                                   recording.timestamps[:4])]
+    assert repr(poses[-1]) == f"Pose(t_s={poses[-1].t_s:.3f}, 32 joints)"
+    trajectory = f.flush()
+    assert repr(trajectory).startswith(f"Trajectory({len(trajectory.timestamps)} poses x 32 joints, ")

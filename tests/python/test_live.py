@@ -1,6 +1,7 @@
 """``kinfilter live`` through the real OpenNI2 and the real MediaPipe on the test driver's
 photograph (astronaut_scene), with the network blocked for the process (a socket guard)."""
 
+import os
 import queue
 import re
 import signal
@@ -13,6 +14,7 @@ import pytest
 
 import kinfilter
 
+from conftest import REPO
 from test_mediapipe_source import NO_NETWORK, offline, scene_uri
 
 SUMMARY = re.compile(r"live: (?P<how>.+) after [\d.]+ s: (?P<frames>\d+) frames read, (?P<person>\d+) with a person, "
@@ -133,3 +135,21 @@ def test_live_refuses_a_device_whose_depth_is_not_registered_to_its_colour(run_c
     assert r["status"] == 2
     assert "its depth cannot be registered to its colour image" in r["stderr"], r["stderr"]
     assert not (tmp_path / "poses.csv").exists()
+
+
+def test_the_readmes_steps_for_live_without_a_camera_run_and_mediapipe_keeps_quiet(tmp_path):
+    """examples/live/without_a_camera.sh as a user runs it: the test driver built, the photograph's
+    scene written, a take recorded from the driver and filtered live into poses; MediaPipe's
+    set-up lines (TFLite's INFO, absl's W) are not on stderr."""
+    env = dict(os.environ, PATH=f"{os.path.dirname(sys.executable)}{os.pathsep}{os.environ['PATH']}")
+    script = REPO / "examples" / "live" / "without_a_camera.sh"
+    done = subprocess.run(["bash", str(script), str(tmp_path), "60"], capture_output=True, text=True, timeout=600,
+                          env=env)
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    rows = (tmp_path / "poses.csv").read_text().splitlines()
+    assert len(rows) > 50, len(rows)  # a header, and a pose for (nearly) every frame of the take
+    assert "the recording ended" in done.stdout + done.stderr
+    for noise in ("INFO: Created TensorFlow Lite", "W0000", "absl::InitializeLog"):
+        assert noise not in done.stderr, noise
+    readme = (REPO / "README.md").read_text()
+    assert "examples/live/without_a_camera.sh" in readme

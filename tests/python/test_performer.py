@@ -117,7 +117,7 @@ def test_save_performer_needs_a_filter_that_learned(tmp_path):
 def test_calibrate_body_learns_the_named_body_of_a_file_of_several(tmp_path, capsys, azure_two_bodies):
     several = azure_two_bodies
     assert main(["calibrate", str(several), "--out", str(tmp_path / "p.toml")]) == 2
-    assert "holds bodies [1, 2]; pass body_id= (--body) one of them" in capsys.readouterr().err
+    assert "holds bodies [1, 2]; pass --body one of them" in capsys.readouterr().err
     lengths = {}
     for body in (1, 2):
         out = tmp_path / f"body{body}.toml"

@@ -166,7 +166,7 @@ def test_view_body_shows_the_named_body_of_a_file_of_several(tmp_path, monkeypat
     monkeypatch.chdir(tmp_path)
     several = azure_two_bodies
     assert main(["view", str(several)]) == 2
-    assert "holds bodies [1, 2]; pass body_id= (--body) one of them" in capsys.readouterr().err
+    assert "holds bodies [1, 2]; pass --body one of them" in capsys.readouterr().err
     for body in (1, 2):
         assert main(["view", str(several), "--body", str(body)]) == 0
         saved = tmp_path / f"{several.stem}.body{body}.rrd"

@@ -89,7 +89,7 @@ def guess_format(path: Union[str, Path]) -> str:
         return "keraal_vicon"
     raise ValueError(
         f"format: cannot tell the format of {str(path)!r} from its content; "
-        f"pass format= (--input-format) one of {list(FORMAT_NAMES)}"
+        f"pass format= one of {list(FORMAT_NAMES)}"
     )
 
 

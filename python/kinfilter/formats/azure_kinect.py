@@ -77,7 +77,7 @@ def read_azure_kinect_csv(path: Path, body_id: Optional[int] = None) -> Recordin
 def _pick_body(path: Path, bodies: List[int], body_id: Optional[int]) -> int:
     if body_id is None:
         if len(bodies) != 1:
-            raise file_error(path, f"holds bodies {bodies}; pass body_id= (--body) one of them")
+            raise file_error(path, f"holds bodies {bodies}; pass body_id= one of them")
         return bodies[0]
     if body_id not in bodies:
         raise file_error(path, f"body_id: expected one of the file's bodies {bodies}, got {body_id}")

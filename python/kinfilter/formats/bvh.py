@@ -121,7 +121,7 @@ def read_bvh(path: Path, unit_m: Optional[float] = None, mapped: bool = True) ->
     if unit_m is None:
         unit_name, unit_m = _infer_unit(parents, np.array(offsets))
         note = (f"BVH unit taken as {unit_name} ({unit_m:g} m) from the skeleton's size; "
-                f"pass unit_m= (--unit) if it is another")
+                f"pass unit_m= if it is another")
     recording = Recording(
         positions=positions * unit_m,
         confidence=np.ones((frames, len(names))),

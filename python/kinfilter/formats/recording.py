@@ -12,9 +12,10 @@ from typing import Iterable, List, Optional, Sequence, Tuple
 import numpy as np
 
 from kinfilter import _core
+from kinfilter.filter import time_span
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True, repr=False)
 class Recording:
     """One recorded sequence.
 
@@ -38,6 +39,10 @@ class Recording:
     orientations: Optional[np.ndarray] = None
     note: str = ""
 
+    def __repr__(self) -> str:  # a summary: the arrays' numbers would fill the screen
+        return (f"Recording({self.profile or 'no profile'}, {len(self.timestamps)} frames x "
+                f"{len(self.joint_names)} joints, {time_span(self.timestamps)})")
+
     def joint(self, name: str) -> np.ndarray:
         """(T, 3) positions of one joint by name; KeyError naming the known joints."""
         if name not in self.joint_names:
@@ -47,12 +52,14 @@ class Recording:
     def profile_for(self, given: Optional[str]) -> str:
         """The profile to filter with: the file's, or ``given`` (``--profile``) when the file does
         not say; ValueError when they disagree or neither says."""
+        if given is not None and given not in _core.profile_names():
+            raise ValueError(f"profile= {given}: expected one of {list(_core.profile_names())}")
         if given is not None and self.profile is not None and given != self.profile:
-            raise ValueError(f"--profile {given}: the file says its joints are {self.profile}'s")
+            raise ValueError(f"profile= {given}: the file says its joints are {self.profile}'s")
         profile = self.profile or given
         if profile is None:
             raise ValueError(f"its {len(self.joint_names)} joints ({', '.join(self.joint_names[:4])}, ...) "
-                             f"fit no profile or named mapping; pass --profile if they are one of "
+                             f"fit no profile or named mapping; pass profile= if they are one of "
                              f"{list(_core.profile_names())}")
         return profile
 
@@ -131,7 +138,7 @@ def constant_interval_s(timestamps: np.ndarray, what: str) -> float:
     if abs(timestamps[worst] - expected[worst]) > 0.25 * interval:
         raise ValueError(f"{what} stores a constant frame rate, and frame {worst} is "
                          f"{timestamps[worst] - expected[worst]:+.4f} s off it; filter with an output rate "
-                         f"(--output-rate, Config.output_rate_hz)")
+                         f"(Config.output_rate_hz)")
     return interval
 
 
