@@ -7,9 +7,11 @@ APT_PACKAGES := build-essential python3-dev python3-venv pkg-config \
 	libeigen3-dev libfcl-dev libccd-dev libopenni2-dev libgtest-dev libbenchmark-dev \
 	libtomlplusplus-dev
 # The build requirements are pyproject.toml's (pybind11 pinned there), installed first for the
-# editable build without isolation; what the tests need is its `test` extra, which `install` adds.
+# editable build without isolation, with make wheel's repair tools (auditwheel, patchelf; pinned to
+# the versions tests/python/test_wheel.py was checked with); what the tests need is pyproject's
+# `test` extra, which `install` adds.
 BUILD_REQUIRES := $(shell sed -n 's/^requires = \[\(.*\)\]/\1/p' pyproject.toml | tr -d ',')
-PY_TOOLS := $(BUILD_REQUIRES) cmake ninja
+PY_TOOLS := $(BUILD_REQUIRES) cmake ninja "auditwheel==6.8.2" "patchelf==0.19.3.0"
 # The recordings others made, read where they are kept and never copied in (kinfilter.datasets):
 # ../shared/data beside a checkout, else a folder `kinfilter data --fetch --into` fills by a pinned,
 # checksummed download. The tests read them through this variable, and download nothing while it
