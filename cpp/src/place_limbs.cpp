@@ -35,8 +35,9 @@ PoseFilter::Frames PoseFilter::side_frames(const PositionsMatrix& p) const {
 void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& flags,
                              std::array<double, kLimbCount * kAnglesPerLimb>& angles,
                              const PositionsMatrix& gated, const Eigen::VectorXd& weight,
-                             const SelfCollision& body, Placement placement, const Keyframe* previous) const {
-  const std::array<double, kBoneCount>& lengths = body.bone_lengths_m();
+                             const FilterModel& model, Placement placement, const Keyframe* previous,
+                             SceneStorage& scenes) const {
+  const std::array<double, kBoneCount>& lengths = model.body.bone_lengths_m;
   const Frames frames = side_frames(gated);
   std::array<std::array<Vec3, 3>, kLimbCount> chains;
   std::array<bool, kLimbCount> beyond_reach{};
@@ -115,13 +116,13 @@ void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& f
   // the IK checks against is the one of the output pose.
   // Only `fit` moves the roots.
   CollisionScene* scene = nullptr;
-  PositionsMatrix& rooted = scene_storage_.rooted;
+  PositionsMatrix& rooted = scenes.rooted;
   if (config_.collision.enabled && placement == Placement::fit) {
     rooted = gated;
     for (const Limb limb : kLimbs) rooted.row(profile_.limb(limb).root) = chains[index_of(limb)][0].transpose();
   }
   const PositionsMatrix& trunk = placement == Placement::fit ? rooted : gated;
-  if (config_.collision.enabled) scene = &scene_storage_.make(body, trunk);
+  if (config_.collision.enabled) scene = &scenes.make(model.collision, trunk);
 
   // One limb through the IK against the scene, then into it; false when it found no pose clear
   // of the limbs placed before it.
@@ -145,7 +146,7 @@ void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& f
       // far, it is the IK's own answer (its swivel angle is the preferred one, and no push-out
       // moves a hand that touches nothing), and the search and the push-outs are skipped.
       const LimbAngles a = limb_angles(frames.side[l], is_arm(limb), x[0], x[1], x[2]);
-      if (within_limits(model_.limits(limb), a) && !(scene && scene->limb_collides(limb, x[0], x[1], x[2]))) {
+      if (within_limits(model.body.limits(limb), a) && !(scene && scene->limb_collides(limb, x[0], x[1], x[2]))) {
         if (scene) scene->place_limb(limb, x[0], x[1], x[2]);
         write(x[1], x[2], a);
         return true;
@@ -206,7 +207,7 @@ void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& f
       };
     }
     // Eq. (2): the end effector through the IK; the middle joint read off the model.
-    const LimbSolution s = solve_limb(problem, model_.limits(limb), collision_free, blocked_end);
+    const LimbSolution s = solve_limb(problem, model.body.limits(limb), collision_free, blocked_end);
     if (scene) scene->place_limb(limb, x[0], s.middle, s.end);
     if (collided) {
       flags[j.middle] |= flag_collision;
@@ -229,7 +230,7 @@ void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& f
   // second pass, and the others yield to it instead. The flags are both passes': the frame
   // stays flagged `collision`.
   if (hemmed_in) {
-    scene = &scene_storage_.make(body, trunk);
+    scene = &scenes.make(model.collision, trunk);
     place(*hemmed_in);
     for (const Limb limb : kPlacementOrder) {
       if (limb != *hemmed_in) place(limb);

@@ -29,57 +29,58 @@ void PoseFilter::place_followers(PositionsMatrix& out, const PositionsMatrix& se
   }
 }
 
-PoseFilter::Keyframe PoseFilter::smoothed_keyframe(long index) {
-  const long start = keyframe_count_ - static_cast<long>(keyframes_.size());
-  const Keyframe& centre = keyframes_[index - start];
+Keyframe PoseFilter::smoothed_keyframe(long index) {
+  const long start = state_.keyframe_count - static_cast<long>(state_.keyframes.size());
+  const Keyframe& centre = state_.keyframes[index - start];
   if (!config_.smoother.enabled()) return centre;
   // The local quadratic fit through the keyframes of the span and the look-ahead (smoother.hpp).
   const long lookahead = interpolation_delay_frames(config_.interpolation);
-  std::vector<double>& times = smoother_times_;
-  std::vector<const Keyframe*>& used = smoother_keyframes_;
+  std::vector<double>& times = work_.smoother_times;
+  std::vector<const Keyframe*>& used = work_.smoother_keyframes;
   times.clear();
   used.clear();
-  for (long i = start; i < keyframe_count_ && i <= index + lookahead; ++i) {
-    const Keyframe& f = keyframes_[i - start];
+  for (long i = start; i < state_.keyframe_count && i <= index + lookahead; ++i) {
+    const Keyframe& f = state_.keyframes[i - start];
     if (f.t_s < centre.t_s - config_.smoother.span_s - kMovedTolerance_m) continue;
     times.push_back(f.t_s);
     used.push_back(&f);
   }
-  std::vector<double>& w = smoother_weights_;
+  std::vector<double>& w = work_.smoother_weights;
   local_quadratic_weights(times, centre.t_s, w);
-  PositionsMatrix& fitted = smoother_fitted_;
+  PositionsMatrix& fitted = work_.smoother_fitted;
   fitted = w[0] * used[0]->positions;
   for (std::size_t i = 1; i < used.size(); ++i) fitted += w[i] * used[i]->positions;
   // In the model's coordinates: the trunk's joints as positions, and each limb bone as its
   // direction, fitted with the same weights and laid from the fitted root with the keyframe's
   // bone length, so no fit can shorten a bone. The directions are the camera frame's: taken in
   // the trunk's own frame, the tracker's shake of the shoulders would swing the hands with it.
-  Keyframe out = std::move(scratch_.smoothed);
+  Keyframe out = std::move(work_.smoothed);
   out.t_s = centre.t_s;
   out.positions = fitted;
   out.angles = centre.angles;
   out.flags = centre.flags;
   out.input.resize(0, 3);
-  out.bone_lengths_m = centre.bone_lengths_m;
+  out.model = centre.model;
   PositionsMatrix& chained = out.positions;
   // Once the learner is done the window's keyframes share their bone lengths, and each bone's
   // fitted direction is the fitted joints' difference, with no sum of its own.
+  const std::array<double, kBoneCount>& lengths = centre.model->body.bone_lengths_m;
   bool one_length = true;
-  for (const Keyframe* f : used) one_length = one_length && f->bone_lengths_m == centre.bone_lengths_m;
+  for (const Keyframe* f : used) one_length = one_length && f->model->body.bone_lengths_m == lengths;
   for (const Limb limb : kLimbs) {
     const LimbJoints& j = profile_.limb(limb);
     const int upper = 2 * index_of(limb);
     const auto fitted_bone = [&](int from, int to, int bone) {
       Vec3 direction = Vec3::Zero();
       if (one_length) {
-        direction = (fitted.row(to) - fitted.row(from)).transpose() / centre.bone_lengths_m[bone];
+        direction = (fitted.row(to) - fitted.row(from)).transpose() / lengths[bone];
       } else {
         for (std::size_t i = 0; i < used.size(); ++i) {
           const PositionsMatrix& p = used[i]->positions;
-          direction += (w[i] / used[i]->bone_lengths_m[bone]) * (p.row(to) - p.row(from)).transpose();
+          direction += (w[i] / used[i]->model->body.bone_lengths_m[bone]) * (p.row(to) - p.row(from)).transpose();
         }
       }
-      return Vec3(centre.bone_lengths_m[bone] * unit_or_else(direction, [&] {
+      return Vec3(lengths[bone] * unit_or_else(direction, [&] {
                     return Vec3((centre.positions.row(to) - centre.positions.row(from)).transpose().normalized());
                   }));
     };
@@ -87,29 +88,28 @@ PoseFilter::Keyframe PoseFilter::smoothed_keyframe(long index) {
     chained.row(j.end) = chained.row(j.middle) + fitted_bone(j.middle, j.end, upper + 1).transpose();
   }
   // The chains go through the model again (their limits and self-collision), so the output
-  // stays exactly valid, with the bones the keyframe was solved with: while the learner still
-  // learns, the model's lengths have moved on by the look-ahead. place_limbs reads the chains
+  // stays exactly valid, with the model the keyframe was solved with: while the learner still
+  // learns, the filter's lengths have moved on by the look-ahead. place_limbs reads the chains
   // from a copy, since it writes the pose as it places each limb.
-  smoothing_collision_.set_bone_lengths(centre.bone_lengths_m);
-  smoother_laid_ = chained;
-  place_limbs(out.positions, out.flags, out.angles, smoother_laid_, unit_weights_, smoothing_collision_, Placement::angles,
-              smoothed_.empty() ? nullptr : &smoothed_.back());
+  work_.smoother_laid = chained;
+  place_limbs(out.positions, out.flags, out.angles, work_.smoother_laid, unit_weights_, *centre.model,
+              Placement::angles, state_.smoothed.empty() ? nullptr : &state_.smoothed.back(), work_.scenes);
   place_followers(out.positions, fitted);
   mark_corrected(centre.input, out.positions, out.flags);
   return out;
 }
 
-Pose PoseFilter::interpolated_pose(double t_s) const {
+Pose PoseFilter::interpolated_pose(double t_s) {
   // The output keyframes around t_s: k1.t_s < t_s < k2.t_s.
   std::size_t i2 = 1;
-  while (i2 + 1 < smoothed_.size() && smoothed_[i2].t_s < t_s) ++i2;
-  const Keyframe& k1 = smoothed_[i2 - 1];
-  const Keyframe& k2 = smoothed_[i2];
+  while (i2 + 1 < state_.smoothed.size() && state_.smoothed[i2].t_s < t_s) ++i2;
+  const Keyframe& k1 = state_.smoothed[i2 - 1];
+  const Keyframe& k2 = state_.smoothed[i2];
   const KeyframeView v1{k1.t_s, &k1.positions};
   const KeyframeView v2{k2.t_s, &k2.positions};
   std::optional<KeyframeView> v0, v3;
-  if (i2 >= 2) v0 = KeyframeView{smoothed_[i2 - 2].t_s, &smoothed_[i2 - 2].positions};
-  if (i2 + 1 < smoothed_.size()) v3 = KeyframeView{smoothed_[i2 + 1].t_s, &smoothed_[i2 + 1].positions};
+  if (i2 >= 2) v0 = KeyframeView{state_.smoothed[i2 - 2].t_s, &state_.smoothed[i2 - 2].positions};
+  if (i2 + 1 < state_.smoothed.size()) v3 = KeyframeView{state_.smoothed[i2 + 1].t_s, &state_.smoothed[i2 + 1].positions};
   const PositionsMatrix spline = interpolate(config_.interpolation, v0 ? &*v0 : nullptr, v1, v2,
                                              v3 ? &*v3 : nullptr, t_s);
   // Algorithm 1, line 9: the interpolated pose goes through the model again (IK, joint limits
@@ -124,8 +124,8 @@ Pose PoseFilter::interpolated_pose(double t_s) const {
                     (nearest.flags[j] & (flag_observed | flag_held | flag_no_data | flag_corrected |
                                      flag_distrusted | flag_swap_repaired | flag_depth_repaired));
   }
-  place_limbs(pose.positions, pose.flags, pose.joint_angles_rad, spline, unit_weights_, collision_, Placement::paper,
-              &k1);
+  place_limbs(pose.positions, pose.flags, pose.joint_angles_rad, spline, unit_weights_, *model_, Placement::paper,
+              &k1, work_.scenes);
   return pose;
 }
 
@@ -135,45 +135,45 @@ std::vector<Pose> PoseFilter::emit(bool final) {
   // Each keyframe is smoothed once its look-ahead has come (at the end of the stream, with what
   // came); without the smoother it is final as solved.
   const long lookahead = config_.smoother.enabled() ? delay : 0;
-  for (; smoothed_count_ <= keyframe_count_ - 1 - lookahead; ++smoothed_count_) {
-    smoothed_.push_back(smoothed_keyframe(smoothed_count_));
-    if (smoothed_.size() > kKeyframeHistory) {
-      scratch_.smoothed = std::move(smoothed_.front());
-      smoothed_.pop_front();
+  for (; state_.smoothed_count <= state_.keyframe_count - 1 - lookahead; ++state_.smoothed_count) {
+    state_.smoothed.push_back(smoothed_keyframe(state_.smoothed_count));
+    if (state_.smoothed.size() > kKeyframeHistory) {
+      work_.smoothed = std::move(state_.smoothed.front());
+      state_.smoothed.pop_front();
     }
   }
   // The solved keyframes the smoother's span still needs, and the two the gate reads.
-  while (keyframes_.size() > kKeyframeHistory) {
-    const long front = keyframe_count_ - static_cast<long>(keyframes_.size());
-    if (front >= smoothed_count_) break;
-    const double next_t_s = smoothed_count_ < keyframe_count_
-                                ? keyframes_[smoothed_count_ - front].t_s
-                                : keyframes_.back().t_s;
-    if (keyframes_.front().t_s >= next_t_s - config_.smoother.span_s - kMovedTolerance_m) break;
-    scratch_.solved = std::move(keyframes_.front());
-    keyframes_.pop_front();
+  while (state_.keyframes.size() > kKeyframeHistory) {
+    const long front = state_.keyframe_count - static_cast<long>(state_.keyframes.size());
+    if (front >= state_.smoothed_count) break;
+    const double next_t_s = state_.smoothed_count < state_.keyframe_count
+                                ? state_.keyframes[state_.smoothed_count - front].t_s
+                                : state_.keyframes.back().t_s;
+    if (state_.keyframes.front().t_s >= next_t_s - config_.smoother.span_s - kMovedTolerance_m) break;
+    work_.solved = std::move(state_.keyframes.front());
+    state_.keyframes.pop_front();
   }
-  const long newest_final = keyframe_count_ - 1 - delay;  // index of the last keyframe to emit
+  const long newest_final = state_.keyframe_count - 1 - delay;  // index of the last keyframe to emit
   if (newest_final < 0) return out;
-  const long buffer_start = smoothed_count_ - static_cast<long>(smoothed_.size());
+  const long buffer_start = state_.smoothed_count - static_cast<long>(state_.smoothed.size());
   if (config_.output_rate_hz <= 0.0) {
-    for (; emitted_keyframes_ <= newest_final; ++emitted_keyframes_) {
-      const Keyframe& k = smoothed_[emitted_keyframes_ - buffer_start];
+    for (; state_.emitted_keyframes <= newest_final; ++state_.emitted_keyframes) {
+      const Keyframe& k = state_.smoothed[state_.emitted_keyframes - buffer_start];
       out.push_back(Pose{k.t_s, k.positions, k.angles, k.flags});
     }
     return out;
   }
-  const double horizon = smoothed_[newest_final - buffer_start].t_s;
+  const double horizon = state_.smoothed[newest_final - buffer_start].t_s;
   while (true) {
     // Sample times from the first frame's clock, without accumulating rounding.
-    const double t = *first_t_s_ + static_cast<double>(output_samples_) / config_.output_rate_hz;
+    const double t = *state_.first_t_s + static_cast<double>(state_.output_samples) / config_.output_rate_hz;
     if (t > horizon + 1e-9) break;
     const Keyframe* exact = nullptr;
-    for (const Keyframe& k : smoothed_) {
+    for (const Keyframe& k : state_.smoothed) {
       if (std::abs(k.t_s - t) <= 1e-9) exact = &k;
     }
     out.push_back(exact ? Pose{t, exact->positions, exact->angles, exact->flags} : interpolated_pose(t));
-    ++output_samples_;
+    ++state_.output_samples;
   }
   return out;
 }
@@ -230,9 +230,8 @@ Trajectory PoseFilter::filter_sequence(
   check_sequence(positions, confidence, timestamps_s, bone_lengths_m);
   const long joints = profile_.joint_count();
   const long frames = positions.rows() / joints;
-  PoseFilter run(profile_, model_, config_);
-  run.collision_ = collision_;  // the user's meshes
-  run.smoothing_collision_ = smoothing_collision_;
+  PoseFilter run(profile_, model_->body, config_);
+  run.model_ = model_;  // the user's meshes
   std::vector<Pose> poses;
   poses.reserve(config_.output_rate_hz > 0.0 ? 0 : frames);
   const ConfidenceVector all_tracked = ConfidenceVector::Ones(joints);

@@ -20,6 +20,7 @@
 #include "kinfilter/smoother.hpp"
 #include "kinfilter/spline.hpp"
 #include "kinfilter/stand_in.hpp"
+#include "kinfilter/stream_state.hpp"
 
 namespace kinfilter {
 
@@ -280,17 +281,20 @@ class PoseFilter {
   void reset();
 
   /// Replaces the bone lengths (metres, by bone index); throws std::invalid_argument if invalid.
-  /// The default collision shapes are resized with them.
+  /// The one place the model changes: the lengths make a new FilterModel (the default collision
+  /// shapes resized with them) that the next frame is solved with; keyframes solved before keep
+  /// theirs, which their smoothing reads.
   void set_bone_lengths(const std::array<double, kBoneCount>& bone_lengths_m);
   /// Gives a segment a triangle mesh as its detailed collision shape (see
-  /// SelfCollision::set_segment_mesh for the frame); filter_sequence uses it too.
+  /// SelfCollision::set_segment_mesh for the frame) from the next frame on; filter_sequence uses
+  /// it too.
   void set_segment_mesh(Segment segment, const Eigen::Ref<const PositionsMatrix>& vertices_m,
                         const Eigen::Ref<const TrianglesMatrix>& triangles);
 
-  const BodyModel& model() const { return model_; }
+  const BodyModel& model() const { return model_->body; }
   const FilterConfig& config() const { return config_; }
   const SkeletonProfile& profile() const { return profile_; }
-  const SelfCollision& collision() const { return collision_; }
+  const SelfCollision& collision() const { return model_->collision; }
 
  private:
   // Keyframes kept for interpolation: a cubic segment needs two on each side, plus the delay.
@@ -299,17 +303,6 @@ class PoseFilter {
   // An output joint farther than this from its input joint counts as moved by the model.
   static constexpr double kMovedTolerance_m = 1e-9;
 
-  struct Keyframe {
-    double t_s;
-    PositionsMatrix positions;
-    std::array<double, kLimbCount * kAnglesPerLimb> angles;
-    std::vector<std::uint16_t> flags;
-    /// The frame as given, for the `corrected` flag of the smoothed pose (solved keyframes
-    /// only: the smoothed ones leave it empty).
-    PositionsMatrix input;
-    /// The model's bone lengths it was solved with, which the smoothed pose keeps.
-    std::array<double, kBoneCount> bone_lengths_m;
-  };
   struct Frames {
     SideFrame side[kLimbCount];
   };
@@ -323,97 +316,32 @@ class PoseFilter {
                           const Eigen::Ref<const ConfidenceVector>& confidence, double t_s,
                           const DepthFrame* depth);
   Frames side_frames(const PositionsMatrix& p) const;
-  // The model stage of one pose, with the bone lengths and shapes of `body` (collision_, or
-  // smoothing_collision_ for a smoothed keyframe).
+  // The model stage of one pose, with the bone lengths and shapes of `model` (the filter's, or
+  // for a smoothed keyframe the one it was solved with).
   void place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& flags,
                    std::array<double, kLimbCount * kAnglesPerLimb>& angles,
-                   const PositionsMatrix& gated, const Eigen::VectorXd& weight, const SelfCollision& body,
-                   Placement placement, const Keyframe* previous) const;
+                   const PositionsMatrix& gated, const Eigen::VectorXd& weight, const FilterModel& model,
+                   Placement placement, const Keyframe* previous, SceneStorage& scenes) const;
   void place_followers(PositionsMatrix& out, const PositionsMatrix& seen) const;
   // Flags `corrected` the joints of `positions` moved from where `input` had them.
   void mark_corrected(const PositionsMatrix& input, const PositionsMatrix& positions,
                       std::vector<std::uint16_t>& flags) const;
   Keyframe smoothed_keyframe(long index);
-  Pose interpolated_pose(double t_s) const;
+  Pose interpolated_pose(double t_s);
   std::vector<Pose> emit(bool final);
 
   SkeletonProfile profile_;
-  BodyModel model_;
   FilterConfig config_;
-  SelfCollision collision_;
-  // The same shapes at the lengths of the keyframe being smoothed, which while the learner learns
-  // lag the model's by the look-ahead: each of the two is then resized once a frame.
-  SelfCollision smoothing_collision_;
-  // The collision scene of each pose, made in the same storage each time so that making one
-  // allocates nothing: scratch, never state, so a copy of the filter starts without it. Only the
-  // non-const calls reach it (filter_sequence places with a filter of its own).
-  struct SceneStorage {
-    std::optional<CollisionScene> scene;
-    // The trunk a `fit` scene is made of: the pose with its limb roots where the fit put them.
-    PositionsMatrix rooted;
-    SceneStorage() = default;
-    SceneStorage(const SceneStorage&) {}
-    SceneStorage& operator=(const SceneStorage&) { return *this; }
-    SceneStorage(SceneStorage&&) noexcept = default;
-    SceneStorage& operator=(SceneStorage&&) noexcept = default;
-    CollisionScene& make(const SelfCollision& body, const PositionsMatrix& pose) {
-      if (scene) {
-        body.scene(pose, *scene);
-      } else {
-        scene.emplace(body.scene(pose));
-      }
-      return *scene;
-    }
-  };
-  mutable SceneStorage scene_storage_;
+  // The model the next frame is solved with: replaced, never changed, by set_bone_lengths and
+  // set_segment_mesh.
+  std::shared_ptr<const FilterModel> model_;
   // Every joint's weight 1, for the placements that read none (the smoother's, interpolation's).
   Eigen::VectorXd unit_weights_;
   // The joints the neck test moves with the head (head_joints), and the limbs' end joints.
   std::vector<int> head_joints_;
   JointMask end_joints_;
-  // solve_keyframe's working copies of one frame, and the keyframes the windows dropped, kept so
-  // that each frame reuses their storage: scratch, never state.
-  struct FrameScratch {
-    PositionsMatrix positions, gated;
-    ConfidenceVector confidence;
-    Eigen::VectorXd weight;
-    std::vector<double> trust;
-    JointMask usable, tracked, confident, swapped;
-    std::vector<std::optional<Vec3>> previous_from_root;
-    // The keyframes last dropped from keyframes_ and smoothed_, whose storage the next solved and
-    // smoothed ones take over.
-    Keyframe solved, smoothed;
-  };
-  FrameScratch scratch_;
-  // The smoother's window (times, keyframes and their weights) and its fitted and laid poses,
-  // kept so that each keyframe reuses the storage.
-  std::vector<double> smoother_times_, smoother_weights_;
-  std::vector<const Keyframe*> smoother_keyframes_;
-  PositionsMatrix smoother_fitted_, smoother_laid_;
-
-  // Stream state; reset() clears it.
-  std::deque<Keyframe> keyframes_;  // the last valid keyframes, as solved
-  std::deque<Keyframe> smoothed_;   // the last output keyframes (smoothed, when on)
-  long smoothed_count_ = 0;
-  std::optional<double> last_input_t_s_;
-  long keyframe_count_ = 0;
-  long emitted_keyframes_ = 0;
-  long output_samples_ = 0;
-  std::optional<double> first_t_s_;
-  // The default clock: periods counted from the last given timestamp.
-  double clock_base_s_ = 0.0;
-  long clock_steps_ = 0;
-  // Eq. (1): the last confident observation of each joint, relative to the torso root.
-  std::vector<std::optional<Vec3>> last_observed_from_root_;
-  // The stand-in's blend back to the observation: offset from the observed position, relative to
-  // the torso root, decaying; and which joints the gate rejected in the last frame.
-  std::vector<Vec3> blend_from_root_;
-  JointMask rejected_;
-  std::vector<StandInStart> stand_in_start_;
-  // Each arm's learned shoulder place (the clavicle test, observation_trust.hpp).
-  std::array<ClavicleReference, 2> clavicles_;
-  // The shoulders' learned distance from the pelvis (the neck test, observation_trust.hpp).
-  GirdleReference girdle_;
+  StreamState state_;
+  FrameWork work_;
 };
 
 }  // namespace kinfilter
