@@ -55,6 +55,9 @@ add_library(kinfilter_core STATIC
   cpp/src/limb_ik.cpp
   cpp/src/spline.cpp
   cpp/src/pose_filter.cpp
+  cpp/src/pipeline.cpp
+  cpp/src/stages_observe.cpp
+  cpp/src/stages_gate.cpp
   cpp/src/frame_checks.cpp
   cpp/src/place_limbs.cpp
   cpp/src/pose_output.cpp

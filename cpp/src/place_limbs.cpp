@@ -5,7 +5,7 @@
 #include <array>
 #include <optional>
 
-#include "kinfilter/pose_filter.hpp"
+#include "frame_stages.hpp"
 
 namespace kinfilter {
 namespace {
@@ -18,9 +18,9 @@ constexpr std::array<Limb, kLimbCount> kPlacementOrder{Limb::leg_left, Limb::leg
 
 }  // namespace
 
-PoseFilter::Frames PoseFilter::side_frames(const PositionsMatrix& p) const {
-  const TrunkAxes trunk = trunk_axes(profile_, p);
-  Frames frames;
+SideFrames side_frames(const SkeletonProfile& profile, const PositionsMatrix& p) {
+  const TrunkAxes trunk = trunk_axes(profile, p);
+  SideFrames frames;
   for (const Limb limb : kLimbs) {
     const Vec3& right = is_arm(limb) ? trunk.chest_right : trunk.hips_right;
     SideFrame& f = frames.side[index_of(limb)];
@@ -32,13 +32,12 @@ PoseFilter::Frames PoseFilter::side_frames(const PositionsMatrix& p) const {
   return frames;
 }
 
-void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& flags,
-                             std::array<double, kLimbCount * kAnglesPerLimb>& angles,
-                             const PositionsMatrix& gated, const Eigen::VectorXd& weight,
-                             const FilterModel& model, Placement placement, const Keyframe* previous,
-                             SceneStorage& scenes) const {
+void place_limbs(const SkeletonProfile& profile, const FilterConfig& config, const FilterModel& model,
+                 Placement placement, const PositionsMatrix& gated, const Eigen::VectorXd& weight,
+                 const Keyframe* previous, PositionsMatrix& out, std::vector<std::uint16_t>& flags,
+                 std::array<double, kLimbCount * kAnglesPerLimb>& angles, SceneStorage& scenes) {
   const std::array<double, kBoneCount>& lengths = model.body.bone_lengths_m;
-  const Frames frames = side_frames(gated);
+  const SideFrames frames = side_frames(profile, gated);
   std::array<std::array<Vec3, 3>, kLimbCount> chains;
   std::array<bool, kLimbCount> beyond_reach{};
   // `fit`: each limb's root as observed, and for each of its two bones the shares of the
@@ -47,7 +46,7 @@ void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& f
   std::array<std::array<std::array<double, 2>, 2>, kLimbCount> shares{};
   for (const Limb limb : kLimbs) {
     const int l = index_of(limb);
-    const LimbJoints& j = profile_.limb(limb);
+    const LimbJoints& j = profile.limb(limb);
     const double l1 = lengths[2 * l];
     const double l2 = lengths[2 * l + 1];
     auto& x = chains[l];
@@ -97,7 +96,7 @@ void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& f
       x[bone] += shares[l][bone][0] * correction;
       x[bone + 1] -= shares[l][bone][1] * correction;
     };
-    for (int it = 0; it < config_.fit_iterations; ++it) {
+    for (int it = 0; it < config.fit_iterations; ++it) {
       for (int l = 0; l < kLimbCount; ++l) {
         project(l, 0);
         project(l, 1);
@@ -106,8 +105,8 @@ void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& f
     // The root belongs to the trunk too: it takes at most its share of the correction.
     for (int l = 0; l < kLimbCount; ++l) {
       const Vec3 shift = chains[l][0] - observed_roots[l];
-      if (shift.norm() > config_.fit_max_root_shift_m) {
-        chains[l][0] = observed_roots[l] + shift * (config_.fit_max_root_shift_m / shift.norm());
+      if (shift.norm() > config.fit_max_root_shift_m) {
+        chains[l][0] = observed_roots[l] + shift * (config.fit_max_root_shift_m / shift.norm());
       }
     }
   }
@@ -117,18 +116,18 @@ void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& f
   // Only `fit` moves the roots.
   CollisionScene* scene = nullptr;
   PositionsMatrix& rooted = scenes.rooted;
-  if (config_.collision.enabled && placement == Placement::fit) {
+  if (config.collision.enabled && placement == Placement::fit) {
     rooted = gated;
-    for (const Limb limb : kLimbs) rooted.row(profile_.limb(limb).root) = chains[index_of(limb)][0].transpose();
+    for (const Limb limb : kLimbs) rooted.row(profile.limb(limb).root) = chains[index_of(limb)][0].transpose();
   }
   const PositionsMatrix& trunk = placement == Placement::fit ? rooted : gated;
-  if (config_.collision.enabled) scene = &scenes.make(model.collision, trunk);
+  if (config.collision.enabled) scene = &scenes.make(model.collision, trunk);
 
   // One limb through the IK against the scene, then into it; false when it found no pose clear
   // of the limbs placed before it.
   const auto place = [&](Limb limb) {
     const int l = index_of(limb);
-    const LimbJoints& j = profile_.limb(limb);
+    const LimbJoints& j = profile.limb(limb);
     const double l1 = lengths[2 * l];
     const double l2 = lengths[2 * l + 1];
     const auto& x = chains[l];
@@ -236,6 +235,13 @@ void PoseFilter::place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& f
       if (limb != *hemmed_in) place(limb);
     }
   }
+}
+
+void stage_placement(const FrameContext& c, StreamState&, FrameWork& w) {
+  Keyframe& k = w.keyframe;
+  k.positions = w.gated;
+  place_limbs(c.profile, c.config, *c.model, c.config.placement, w.gated, w.weight, w.previous, k.positions, k.flags,
+              k.angles, w.scenes);
 }
 
 }  // namespace kinfilter

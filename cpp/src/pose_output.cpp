@@ -7,16 +7,16 @@
 #include <stdexcept>
 #include <string>
 
-#include "kinfilter/pose_filter.hpp"
+#include "frame_stages.hpp"
 
 namespace kinfilter {
 
-void PoseFilter::place_followers(PositionsMatrix& out, const PositionsMatrix& seen) const {
+void place_followers(const SkeletonProfile& profile, PositionsMatrix& out, const PositionsMatrix& seen) {
   // Joints with no role turn rigidly with their segment. Followers of one segment come in a row
   // (a hand's three): its turn is made once for them, while none of them moves its ends.
   const FollowerJoint* turned = nullptr;
   Eigen::Quaterniond turn;
-  for (const auto& f : profile_.followers) {
+  for (const auto& f : profile.followers) {
     if (!turned || f.base != turned->base || f.anchor != turned->anchor || turned->joint == f.base ||
         turned->joint == f.anchor) {
       const Vec3 before = seen.row(f.anchor).transpose() - seen.row(f.base).transpose();
@@ -27,6 +27,24 @@ void PoseFilter::place_followers(PositionsMatrix& out, const PositionsMatrix& se
     const Vec3 offset = seen.row(f.joint).transpose() - seen.row(f.anchor).transpose();
     out.row(f.joint) = (out.row(f.anchor).transpose() + turn * offset).transpose();
   }
+}
+
+void stage_followers(const FrameContext& c, StreamState&, FrameWork& w) {
+  place_followers(c.profile, w.keyframe.positions, w.gated);
+}
+
+void mark_corrected(const SkeletonProfile& profile, const PositionsMatrix& input, const PositionsMatrix& positions,
+                    std::vector<std::uint16_t>& flags) {
+  for (int j = 0; j < profile.joint_count(); ++j) {
+    if (joint_present(input, j) &&
+        (positions.row(j) - input.row(j)).squaredNorm() > kMovedTolerance_m * kMovedTolerance_m) {
+      flags[j] |= flag_corrected;
+    }
+  }
+}
+
+void stage_corrected(const FrameContext& c, StreamState&, FrameWork& w) {
+  mark_corrected(c.profile, w.keyframe.input, w.keyframe.positions, w.keyframe.flags);
 }
 
 Keyframe PoseFilter::smoothed_keyframe(long index) {
@@ -92,10 +110,11 @@ Keyframe PoseFilter::smoothed_keyframe(long index) {
   // learns, the filter's lengths have moved on by the look-ahead. place_limbs reads the chains
   // from a copy, since it writes the pose as it places each limb.
   work_.smoother_laid = chained;
-  place_limbs(out.positions, out.flags, out.angles, work_.smoother_laid, unit_weights_, *centre.model,
-              Placement::angles, state_.smoothed.empty() ? nullptr : &state_.smoothed.back(), work_.scenes);
-  place_followers(out.positions, fitted);
-  mark_corrected(centre.input, out.positions, out.flags);
+  place_limbs(profile_, config_, *centre.model, Placement::angles, work_.smoother_laid, unit_weights_,
+              state_.smoothed.empty() ? nullptr : &state_.smoothed.back(), out.positions, out.flags, out.angles,
+              work_.scenes);
+  place_followers(profile_, out.positions, fitted);
+  mark_corrected(profile_, centre.input, out.positions, out.flags);
   return out;
 }
 
@@ -124,8 +143,8 @@ Pose PoseFilter::interpolated_pose(double t_s) {
                     (nearest.flags[j] & (flag_observed | flag_held | flag_no_data | flag_corrected |
                                      flag_distrusted | flag_swap_repaired | flag_depth_repaired));
   }
-  place_limbs(pose.positions, pose.flags, pose.joint_angles_rad, spline, unit_weights_, *model_, Placement::paper,
-              &k1, work_.scenes);
+  place_limbs(profile_, config_, *model_, Placement::paper, spline, unit_weights_, &k1, pose.positions, pose.flags,
+              pose.joint_angles_rad, work_.scenes);
   return pose;
 }
 

@@ -300,32 +300,12 @@ class PoseFilter {
   // Keyframes kept for interpolation: a cubic segment needs two on each side, plus the delay.
   // The smoother keeps more, as many as its span covers.
   static constexpr std::size_t kKeyframeHistory = 6;
-  // An output joint farther than this from its input joint counts as moved by the model.
-  static constexpr double kMovedTolerance_m = 1e-9;
-
-  struct Frames {
-    SideFrame side[kLimbCount];
-  };
 
   // The time of a frame given `t_s`: itself, or the default clock's next tick.
   double frame_time(std::optional<double> t_s) const;
   // True when a frame at `t_s` begins a stream: the first one, or one after a gap that ends the
   // resampled stream (config.max_gap_s).
   bool starts_stream(double t_s) const;
-  Keyframe solve_keyframe(const Eigen::Ref<const PositionsMatrix>& positions,
-                          const Eigen::Ref<const ConfidenceVector>& confidence, double t_s,
-                          const DepthFrame* depth);
-  Frames side_frames(const PositionsMatrix& p) const;
-  // The model stage of one pose, with the bone lengths and shapes of `model` (the filter's, or
-  // for a smoothed keyframe the one it was solved with).
-  void place_limbs(PositionsMatrix& out, std::vector<std::uint16_t>& flags,
-                   std::array<double, kLimbCount * kAnglesPerLimb>& angles,
-                   const PositionsMatrix& gated, const Eigen::VectorXd& weight, const FilterModel& model,
-                   Placement placement, const Keyframe* previous, SceneStorage& scenes) const;
-  void place_followers(PositionsMatrix& out, const PositionsMatrix& seen) const;
-  // Flags `corrected` the joints of `positions` moved from where `input` had them.
-  void mark_corrected(const PositionsMatrix& input, const PositionsMatrix& positions,
-                      std::vector<std::uint16_t>& flags) const;
   Keyframe smoothed_keyframe(long index);
   Pose interpolated_pose(double t_s);
   std::vector<Pose> emit(bool final);
@@ -340,6 +320,8 @@ class PoseFilter {
   // The joints the neck test moves with the head (head_joints), and the limbs' end joints.
   std::vector<int> head_joints_;
   JointMask end_joints_;
+  // The stages that solve a frame, in order (frame_stages, pipeline.cpp).
+  std::vector<Stage> stages_;
   StreamState state_;
   FrameWork work_;
 };

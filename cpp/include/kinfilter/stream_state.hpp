@@ -3,7 +3,8 @@
 /// What a PoseFilter keeps apart, as Pinocchio keeps its Model and Data: the model it enforces
 /// (FilterModel, never changed once made; the learner's new lengths make a new one) and one
 /// stream's state (StreamState: keyframes, the trust's memory, the learned references), with the
-/// storage a frame works in (FrameWork: scratch, never state).
+/// storage a frame works in (FrameWork: scratch, never state). A frame's stages are functions of
+/// the three (Stage; the list and its order: cpp/src/pipeline.cpp).
 
 #include <Eigen/Core>
 #include <array>
@@ -15,12 +16,15 @@
 
 #include "kinfilter/body_model.hpp"
 #include "kinfilter/collision.hpp"
+#include "kinfilter/depth_check.hpp"
 #include "kinfilter/limb_ik.hpp"
 #include "kinfilter/observation_trust.hpp"
 #include "kinfilter/skeleton.hpp"
 #include "kinfilter/stand_in.hpp"
 
 namespace kinfilter {
+
+struct FilterConfig;
 
 /// The model a stream's frames are solved with: the body model (bone lengths, joint limits) and
 /// the collision model sized from its lengths. Shared by the keyframes solved with it and never
@@ -106,7 +110,19 @@ struct StreamState {
 /// nothing: scratch, never state (nothing in it outlives the frame that wrote it, but the
 /// recycled keyframes' storage).
 struct FrameWork {
-  /// The frame's working copies of the observation.
+  /// The frame: its time, the depth map that came with it (or null), and the keyframes before
+  /// it (null at a stream's start) with the time since the last.
+  double t_s = 0.0;
+  const DepthFrame* depth = nullptr;
+  const Keyframe* previous = nullptr;
+  const Keyframe* before = nullptr;
+  double dt_s = 0.0;
+  /// The keyframe the stages solve.
+  Keyframe keyframe;
+  /// The torso root O of Sec. 3, which the stand-ins are relative to.
+  Vec3 root = Vec3::Zero();
+  /// The frame's working copies of the observation (positions and confidence as given, then
+  /// repaired), and the gate's positions.
   PositionsMatrix positions, gated;
   Eigen::VectorXd confidence;
   Eigen::VectorXd weight;
@@ -121,6 +137,30 @@ struct FrameWork {
   std::vector<const Keyframe*> smoother_keyframes;
   PositionsMatrix smoother_fitted, smoother_laid;
   SceneStorage scenes;
+};
+
+/// What every stage of a frame reads and none changes.
+struct FrameContext {
+  const SkeletonProfile& profile;
+  const FilterConfig& config;
+  /// The model the frame is solved with, which its keyframe keeps.
+  const std::shared_ptr<const FilterModel>& model;
+  /// The joints the neck test moves with the head (head_joints()), and the limbs' end joints.
+  const std::vector<int>& head_joints;
+  const JointMask& end_joints;
+};
+
+/// One stage: reads the context, the stream's state and what the stages before it left in the
+/// frame's work; writes the work and, where it says so, the state.
+using StageFunction = void (*)(const FrameContext&, StreamState&, FrameWork&);
+
+/// A stage as the pipeline lists it: its name, the ablation stream of
+/// kinfilter.evaluation.ablation that first runs it ("" where every stream does),
+/// and the function.
+struct Stage {
+  const char* name;
+  const char* ablation;
+  StageFunction run;
 };
 
 }  // namespace kinfilter
