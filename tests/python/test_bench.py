@@ -13,7 +13,7 @@ import pytest
 from kinfilter import bench
 from kinfilter.cli import main
 import kinfilter
-from kinfilter.evaluation import experiment1, opensim_arm, peers, streams  # noqa: F401  experiment1 first: streams needs it
+from kinfilter.evaluation import opensim_arm, peers, streams
 
 from conftest import keraal_kinect_path
 

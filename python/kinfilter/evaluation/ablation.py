@@ -1,7 +1,7 @@
 """Each stage's part: kinfilter's stages switched on one after another, scored against raw.
 
 The rows run with learned lengths and the default placement. Errors are ratios to the raw
-tracker's, per arm joint (``experiment1.ARM_JOINTS`` present in the ground truth): below 1 the
+tracker's, per arm joint (``ARM_JOINTS`` present in the ground truth): below 1 the
 stream is nearer the truth than the tracker. Jitter is the evaluation's acceleration error,
 also as a ratio to raw's; lag is the added delay against raw found by cross-correlation.
 """
@@ -12,8 +12,7 @@ from typing import Dict, Optional, Sequence, Tuple
 
 import numpy as np
 
-from kinfilter.evaluation import experiment1
-from kinfilter.evaluation.metrics import AblationRow, Experiment1Metrics, Goal
+from kinfilter.evaluation.metrics import ARM_BONES, ARM_JOINTS, AblationRow, Experiment1Metrics, Goal
 from kinfilter.evaluation.render import Table
 
 # (stream, what it adds, config overrides). The defaults' row is the evaluation's
@@ -49,7 +48,7 @@ def rows(metrics: Experiment1Metrics, names: Optional[Sequence[str]] = None) -> 
     """Per stage stream and the truth-lengths references where they were run (or per stream of ``names``) of
     one trial's Experiment 1 metrics."""
     raw = metrics.streams["raw"]
-    joints = [j for j in experiment1.ARM_JOINTS if j in raw]
+    joints = [j for j in ARM_JOINTS if j in raw]
     if names is None:
         names = [stage for stage, _, _ in STAGES]
         names += [name for name, _, _ in TRUTH_LENGTHS if name in metrics.streams]
@@ -90,7 +89,7 @@ def goals(per_trial: Dict[str, Dict[str, AblationRow]],
     goal("added lag against raw on every trial (the largest)", lag, f"<= {FRAME_MS:.0f} ms (one frame)",
          lag is not None and lag <= FRAME_MS)
     errors = [abs(e) for trial in (length_errors or {}).values()
-              for bone, e in trial.get(DEFAULT_STREAM, {}).items() if bone in experiment1.ARM_BONES]
+              for bone, e in trial.get(DEFAULT_STREAM, {}).items() if bone in ARM_BONES]
     mean = float(np.mean(errors)) if errors else None
     goal("learned arm lengths against SCoRE's, mean |difference| over every arm bone of every trial", mean,
          f"<= {MAX_ARM_LENGTH_ERROR_MM:.0f} mm", mean is not None and mean <= MAX_ARM_LENGTH_ERROR_MM)

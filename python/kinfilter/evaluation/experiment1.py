@@ -18,18 +18,12 @@ from kinfilter import _core
 from kinfilter.config import Config
 from kinfilter.evaluation import ablation
 from kinfilter.evaluation import alignment as alignment_module
-from kinfilter.evaluation.metrics import (AlignmentMetrics, BoneLength, ComparedJoint, Experiment1Metrics, FrameCounts,
-                                          JointError, OtherAlignment)
+from kinfilter.evaluation.metrics import (ARM_BONES, ARM_JOINTS, AlignmentMetrics, BoneLength, ComparedJoint,
+                                          Experiment1Metrics, FrameCounts, JointError, OtherAlignment)
 from kinfilter.evaluation.score import GroundTruth, ground_truth
 from kinfilter.evaluation.streams import Stream, all_streams, kinfilter_stream
 from kinfilter.formats import Recording
 
-# Sec. 5.1.2 aligns in time on hand, elbow and shoulder; the tracker's "hand" of the paper
-# (OpenNI's) is the wrist of Kinect v2, where the ground truth has its centre.
-# The arm joints of Table 1, which also carry the time alignment's cross-correlation (Sec. 5.1.2).
-ARM_JOINTS = ("WristRight", "ElbowRight", "ShoulderRight", "WristLeft", "ElbowLeft", "ShoulderLeft")
-# Their bones, of Table 3 and of the learned-lengths goal.
-ARM_BONES = ("upper_arm_right", "forearm_right", "upper_arm_left", "forearm_left")
 # Biomechanical practice low-passes marker data before differentiating it (Winter, Biomechanics
 # and Motor Control of Human Movement): 6 Hz keeps arm motion and drops marker noise.
 GROUND_TRUTH_ACCELERATION_CUTOFF_HZ = 6.0

@@ -17,6 +17,14 @@ from typing import Dict, Optional, Tuple, Union
 
 import numpy as np
 
+# The joints and bones every table scores, here at the bottom of the evaluation's modules so that
+# each of them can name them. Sec. 5.1.2 aligns in time on hand, elbow and shoulder; the tracker's
+# "hand" of the paper (OpenNI's) is the wrist of Kinect v2, where the ground truth has its centre.
+# The arm joints of Table 1, which also carry the time alignment's cross-correlation (Sec. 5.1.2).
+ARM_JOINTS = ("WristRight", "ElbowRight", "ShoulderRight", "WristLeft", "ElbowLeft", "ShoulderLeft")
+# Their bones, of Table 3 and of the learned-lengths goal.
+ARM_BONES = ("upper_arm_right", "forearm_right", "upper_arm_left", "forearm_left")
+
 
 def omitted_if_none():
     """A field left out of the JSON when it is None (it does not apply to this entry)."""
