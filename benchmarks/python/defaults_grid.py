@@ -1,6 +1,6 @@
-"""How the defaults of "Beyond the paper" were chosen: the goals of "Better than the tracker"
-for each setting of a small grid on the paired KERAAL trials (README, "How the defaults were
-chosen").
+"""How the defaults of the model's stages were chosen: the goals of the defaults against the
+tracker for each setting of a small grid on the paired KERAAL trials (docs/guide/model.md, "How
+the defaults were chosen").
 
     .venv/bin/python benchmarks/python/defaults_grid.py [FOLDER of KERAAL trials; default: kinfilter.datasets' keraal/]
 

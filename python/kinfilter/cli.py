@@ -105,7 +105,7 @@ def _demo(args: argparse.Namespace) -> int:
         alignment = metrics.experiment1.alignment
         print(f"KERAAL {metrics.trial}: Kinect v2 against SCoRE joint centres of the ART targets "
               f"(alignment residual {alignment.residual_m * 100:.1f} cm, shift {alignment.shift_s * 1e3:.0f} ms)")
-        # The goals the defaults are held to (README, "Beyond the paper") that one trial measures.
+        # The goals the defaults are held to (docs/evaluation.md, "The goals of the defaults") that one trial measures.
         stage_goals = ablation.goals({metrics.trial: metrics.ablation},
                                      {metrics.trial: metrics.experiment1.limb_length_errors_mm})
         _print_table1(metrics.experiment1.streams, [g for g in stage_goals if g.measured is not None])

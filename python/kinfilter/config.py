@@ -25,10 +25,15 @@ else:  # pragma: no cover - exercised on Python < 3.11 only
 _UNITS = {"_m_s": "m/s", "_rad_s": "rad/s", "_m": "m", "_hz": "Hz", "_rad": "rad", "_s": "s"}
 
 
-def _knob(default, unit: str, doc: str, core: tuple = ()):
+def _knob(default, unit: str, doc: str, core: tuple = (), allowed: tuple = ()):
     """A field's default and metadata: ``core`` is the path of a C++ knob in _core.FilterConfig
-    (("collision", "clearance_m") for ``config.collision.clearance_m``), empty for the learner's."""
-    return dataclasses.field(default=default, metadata={"unit": unit, "doc": doc, "core": core})
+    (("collision", "clearance_m") for ``config.collision.clearance_m``), empty for the learner's;
+    ``allowed`` a learner's number's (low, high, what), which validate() checks and its doc ends
+    with as the core's do (", WHAT in [low, high]")."""
+    if allowed:
+        low, high, what = allowed
+        doc = f"{doc}, {what} in [{low}, {high}]"
+    return dataclasses.field(default=default, metadata={"unit": unit, "doc": doc, "core": core, "allowed": allowed})
 
 
 def _core_knobs(defaults, path: tuple = ()) -> list:
@@ -52,21 +57,27 @@ def _core_knobs(defaults, path: tuple = ()) -> list:
 # The learner's own knobs (Algorithm 2, Sec. 4), checked here: the learner is Python's.
 _LEARNER_KNOBS = [
     ("height_m", "float", _knob(
-        1.70, "m", "standing height H for Contini's lengths while nothing is observed, in [0.5, 2.8]")),
+        1.70, "m", "standing height H for Contini's lengths while nothing is observed",
+        allowed=(*HEIGHT_RANGE_M, "metres"))),
     ("learn_frames", "int", _knob(
-        60, "frames", "N of Algorithm 2: observed frames averaged per bone before it freezes (Eq. (3))")),
+        60, "frames", "N of Algorithm 2: observed frames averaged per bone before it freezes (Eq. (3))",
+        allowed=(1, 100_000, "frames"))),
     ("relearn_distance_m", "float", _knob(
-        0.10, "m", "MaxDist of Algorithm 2: a frozen bone departing by more than this is learned again")),
+        0.10, "m", "MaxDist of Algorithm 2: a frozen bone departing by more than this is learned again, "
+        "metres in (0, inf] (inf: never re-learn)")),
     ("relearn_persist_frames", "int", _knob(
-        30, "frames", "consecutive observed frames a departure must last before the bone is re-learned")),
+        30, "frames", "consecutive observed frames a departure must last before the bone is re-learned",
+        allowed=(1, 100_000, "frames"))),
     ("symmetric_lengths", "bool", _knob(
         False, "", "left and right bones share one length, the mean of both sides' learned lengths")),
     ("learn_confidence_threshold", "float", _knob(
-        1.0, "", "confidence both end joints need for a frame to count in the learning, in [0, 1]")),
+        1.0, "", "confidence both end joints need for a frame to count in the learning",
+        allowed=(0, 1, "a value"))),
     ("length_prior_weight", "float", _knob(
         0.5, "", "share of the prior (Contini's proportions of the estimated height H, or the given "
-        "initial lengths) in each learned length, the rest Eq. (3)'s average of the tracker's, in "
-        "[0, 1], from the first frame on (with the height estimated so far); 0 is Algorithm 2 as published")),
+        "initial lengths) in each learned length, the rest Eq. (3)'s average of the tracker's, from "
+        "the first frame on (with the height estimated so far); 0 is Algorithm 2 as published",
+        allowed=(0, 1, "a value"))),
 ]
 
 
@@ -149,11 +160,9 @@ class _ConfigMethods:
         learner's knobs here, the core's values by the core (``config.collision.clearance_m``)."""
         for f in dataclasses.fields(self):
             _check_type(f.name, getattr(self, f.name), f.type)
-        _check_range("height_m", self.height_m, *HEIGHT_RANGE_M, "metres")
-        _check_range("learn_frames", self.learn_frames, 1, 100_000, "frames")
-        _check_range("relearn_persist_frames", self.relearn_persist_frames, 1, 100_000, "frames")
-        _check_range("learn_confidence_threshold", self.learn_confidence_threshold, 0.0, 1.0, "a value")
-        _check_range("length_prior_weight", self.length_prior_weight, 0.0, 1.0, "a value")
+        for f in dataclasses.fields(self):
+            if f.metadata["allowed"]:
+                _check_range(f.name, getattr(self, f.name), *f.metadata["allowed"])
         if not self.relearn_distance_m > 0.0:  # inf is allowed: never re-learn
             raise ValueError(
                 f"config.relearn_distance_m = {self.relearn_distance_m!r}, expected metres > 0 "

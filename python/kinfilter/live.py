@@ -194,7 +194,7 @@ def run(uri: str, *, out: Optional[Path] = None, view: Optional[str] = None, sav
             totals["read"] += t1 - t0
             skeletons = source.skeletons_for(frame, FRAME_TIMEOUT_S)
             t2 = time.perf_counter()
-            # The depth check (README, "The depth check"): every body against the depth map the
+            # The depth check (docs/guide/depth.md): every body against the depth map the
             # landmarks were lifted from.
             poses = multi.update([(s.user_id, s.positions_m, s.confidence) for s in skeletons], frame.t_s,
                                  session.depth_frame(frame))
