@@ -1,6 +1,7 @@
 """Draws docs/raw_vs_filtered.png, the README's picture: the KERAAL Kinect v2 trial CTK
-raw and through kinfilter. Run: .venv/bin/python docs/readme_figure.py"""
+raw and through kinfilter. Run: .venv/bin/python docs/readme_figure.py [OUT.png]"""
 
+import sys
 from pathlib import Path
 
 import matplotlib
@@ -48,7 +49,7 @@ def main() -> None:
     lengths.legend(fontsize=8, ncol=2)
     figure.suptitle("KERAAL G3-Kinect-CTK-P1T1, raw and filtered")
     figure.tight_layout()
-    out = Path(__file__).resolve().parent / "raw_vs_filtered.png"
+    out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().parent / "raw_vs_filtered.png"
     figure.savefig(out, dpi=110)
     print(out)
 

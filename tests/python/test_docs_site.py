@@ -82,3 +82,18 @@ def test_the_cpp_reference_has_every_header_and_its_documented_declarations(site
         assert declaration in page, declaration
     # A private member is not part of the API.
     assert "last_seen_s" not in page
+
+
+def test_the_figures_come_from_their_scripts(tmp_path):
+    """docs/readme_figure.py draws the README's picture from the CTK trial, docs/figures.py the
+    evaluation's two from benchmarks/bench.json; each page names its command."""
+    for script, args, made in (("readme_figure.py", [tmp_path / "raw_vs_filtered.png"], ["raw_vs_filtered.png"]),
+                               ("figures.py", ["--out", tmp_path], ["ablation.png", "cost.png"])):
+        done = subprocess.run([sys.executable, str(REPO / "docs" / script), *map(str, args)], capture_output=True,
+                              text=True, timeout=300)
+        assert done.returncode == 0, done.stderr
+        for name in made:
+            assert (tmp_path / name).stat().st_size > 10_000, name
+            assert (REPO / "docs" / ("img/" if script == "figures.py" else "") / name).is_file(), name
+    assert "docs/readme_figure.py" in (REPO / "README.md").read_text()
+    assert (REPO / "docs" / "evaluation.md").read_text().count("docs/figures.py") == 2
