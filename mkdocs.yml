@@ -22,7 +22,7 @@ markdown_extensions:
   - pymdownx.superfences
   # The README's install section shown in Getting started without a second copy.
   - pymdownx.snippets:
-      base_path: ["."]
+      base_path: [!relative $config_dir]
       check_paths: true
 plugins:
   - search
