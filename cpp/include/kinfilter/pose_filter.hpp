@@ -124,8 +124,8 @@ enum JointFlag : std::uint16_t {
 /// Each field is listed once, in fields(): its name (the same in C++, Python's Config and
 /// TOML), its documentation with the unit, and a number's range, which validate() checks. The
 /// bindings (bind_filter.cpp) and Python's kinfilter.Config are made from that list, so:
-/// - a knob is its member with its default here plus its line in fields() (and a line of the
-///   README's tables);
+/// - a knob is its member with its default here plus its line in fields() (the documentation's
+///   configuration reference is made from that list);
 /// - a stage's settings are a nested struct like CollisionConfig (collision.hpp): its members,
 ///   its own fields() and validate(), a member of FilterConfig with its line in fields()
 ///   (config_field("name", &C::name, "doc")), and one bind_config<NewConfig>() call in
