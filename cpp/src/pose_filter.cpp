@@ -111,15 +111,6 @@ PoseFilter::PoseFilter(const SkeletonProfile& profile, const BodyModel& model,
 FilterModel::FilterModel(const SkeletonProfile& profile, const BodyModel& body_model, const CollisionConfig& config)
     : body(body_model), collision(profile, body_model, config) {}  // the collision model validates both
 
-std::shared_ptr<const FilterModel> FilterModel::with_bone_lengths(
-    const std::shared_ptr<const FilterModel>& model, const std::array<double, kBoneCount>& bone_lengths_m) {
-  // filter_sequence gives the learner's lengths every frame, and they mostly stand still.
-  if (bone_lengths_m == model->body.bone_lengths_m) return model;
-  auto next = std::make_shared<FilterModel>(*model);
-  next->collision.set_bone_lengths(bone_lengths_m);  // checks them first, naming the bone
-  next->body.bone_lengths_m = bone_lengths_m;
-  return next;
-}
 
 void StreamState::reset(int joints) {
   keyframes.clear();
@@ -143,7 +134,20 @@ void StreamState::reset(int joints) {
 void PoseFilter::reset() { state_.reset(profile_.joint_count()); }
 
 void PoseFilter::set_bone_lengths(const std::array<double, kBoneCount>& bone_lengths_m) {
-  model_ = FilterModel::with_bone_lengths(model_, bone_lengths_m);
+  // filter_sequence gives the learner's lengths every frame, and they mostly stand still.
+  if (bone_lengths_m == model_->body.bone_lengths_m) return;
+  std::shared_ptr<FilterModel> next;
+  for (const auto& spare : spare_models_.models) {
+    if (spare.use_count() == 1) {  // no keyframe, and not model_, holds it any more
+      next = spare;
+      break;
+    }
+  }
+  if (!next) next = spare_models_.models.emplace_back(std::make_shared<FilterModel>(*model_));
+  next->collision.set_bone_lengths(bone_lengths_m);  // checks them first, naming the bone
+  next->body = model_->body;
+  next->body.bone_lengths_m = bone_lengths_m;
+  model_ = std::move(next);
 }
 
 void PoseFilter::set_segment_mesh(Segment segment, const Eigen::Ref<const PositionsMatrix>& vertices_m,
@@ -151,6 +155,7 @@ void PoseFilter::set_segment_mesh(Segment segment, const Eigen::Ref<const Positi
   auto next = std::make_shared<FilterModel>(*model_);
   next->collision.set_segment_mesh(segment, vertices_m, triangles);
   model_ = std::move(next);
+  spare_models_.models.clear();
 }
 
 void PoseFilter::check_frame(const Eigen::Ref<const PositionsMatrix>& positions,

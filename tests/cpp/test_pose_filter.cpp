@@ -57,6 +57,45 @@ TEST(PoseFilter, RejectedFrameLeavesTheStateUnchanged) {
   EXPECT_TRUE(pa[0].positions.isApprox(pb[0].positions));
 }
 
+// New lengths every frame, as the learner gives them: the filter takes back a model no keyframe
+// holds any more and resizes it. Each pose must keep the lengths of the frame it was solved at
+// (the smoother re-places it later with its keyframe's model, so a model changed under a
+// keyframe would show), in the filter and in a copy made mid-stream, which shares the held
+// models and must leave them alone as well.
+TEST(PoseFilter, ModelsTakenBackForNewLengthsNeverChangeUnderAKeyframeOrACopy) {
+  const SkeletonProfile& k = profile("kinect_v2");
+  const Eigen::VectorXd ones = Eigen::VectorXd::Ones(k.joint_count());
+  const BodyModel start = BodyModel::from_height(1.7);
+  const auto lengths_at = [&](int i) {
+    std::array<double, kBoneCount> l = start.bone_lengths_m;
+    for (double& b : l) b *= 1.0 + 0.004 * (i % 7);  // a few lengths, each back every 7 frames
+    return l;
+  };
+  const auto run = [&](PoseFilter& f, int from, int to) {
+    for (int i = from; i < to; ++i) {
+      f.set_bone_lengths(lengths_at(i));
+      for (const Pose& pose : f.update(standing(k, 0.01 * (i % 5)), ones, 0.05 * i)) {
+        const auto solved_at = lengths_at(static_cast<int>(std::lround(pose.t_s / 0.05)));
+        for (int limb = 0; limb < kLimbCount; ++limb) {
+          const LimbJoints& j = k.limbs[limb];
+          const int joints[3] = {j.root, j.middle, j.end};
+          for (int b = 0; b < 2; ++b) {
+            const double length = (pose.positions.row(joints[b + 1]) - pose.positions.row(joints[b])).norm();
+            EXPECT_NEAR(length, solved_at[2 * limb + b], 1e-9) << "t " << pose.t_s << ", limb " << limb;
+          }
+        }
+      }
+    }
+  };
+  // The defaults: a pose leaves two frames after its own (the spline's delay, at its keyframe's
+  // time), smoothed after the lengths have moved on twice.
+  PoseFilter f(k, start, FilterConfig{});
+  run(f, 0, 20);
+  PoseFilter copy = f;
+  run(f, 20, 40);
+  run(copy, 20, 40);
+}
+
 TEST(PoseFilter, OutputRateResamplesThroughTheModel) {
   const SkeletonProfile& k = profile("kinect_v2");
   FilterConfig c;

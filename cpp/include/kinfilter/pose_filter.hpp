@@ -315,6 +315,23 @@ class PoseFilter {
   // The model the next frame is solved with: replaced, never changed, by set_bone_lengths and
   // set_segment_mesh.
   std::shared_ptr<const FilterModel> model_;
+  // The models set_bone_lengths made, for it to take again once nothing else holds one: new
+  // lengths then resize that one's shapes in place instead of copying model_, which would make
+  // them anew (the learner gives new lengths most frames). A model changes only while this list
+  // alone holds it, so none changes under a keyframe. Scratch: a copy of the filter starts with
+  // none, and set_segment_mesh empties it (its models would lack the mesh).
+  struct SpareModels {
+    std::vector<std::shared_ptr<FilterModel>> models;
+    SpareModels() = default;
+    SpareModels(const SpareModels&) {}
+    SpareModels& operator=(const SpareModels&) {
+      models.clear();
+      return *this;
+    }
+    SpareModels(SpareModels&&) noexcept = default;
+    SpareModels& operator=(SpareModels&&) noexcept = default;
+  };
+  SpareModels spare_models_;
   // Every joint's weight 1, for the placements that read none (the smoother's, interpolation's).
   Eigen::VectorXd unit_weights_;
   // The joints the neck test moves with the head (head_joints), and the limbs' end joints.

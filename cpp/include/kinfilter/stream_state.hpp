@@ -1,7 +1,8 @@
 #pragma once
 /// @file stream_state.hpp
 /// What a PoseFilter keeps apart, as Pinocchio keeps its Model and Data: the model it enforces
-/// (FilterModel, never changed once made; the learner's new lengths make a new one) and one
+/// (FilterModel, never changed while a keyframe holds it; the learner's new lengths make the next
+/// one, PoseFilter::set_bone_lengths) and one
 /// stream's state (StreamState: keyframes, the trust's memory, the learned references), with the
 /// storage a frame works in (FrameWork: scratch, never state). A frame's stages are functions of
 /// the three (Stage; the list and its order: cpp/src/pipeline.cpp).
@@ -28,17 +29,14 @@ struct FilterConfig;
 
 /// The model a stream's frames are solved with: the body model (bone lengths, joint limits) and
 /// the collision model sized from its lengths. Shared by the keyframes solved with it and never
-/// changed: the IK, the trust and the smoother read the lengths here, from `body`.
+/// changed while they hold it: the IK, the trust and the smoother read the lengths here, from
+/// `body`.
 struct FilterModel {
   BodyModel body;
   SelfCollision collision;
 
   /// Throws std::invalid_argument if the model or the config is invalid.
   FilterModel(const SkeletonProfile& profile, const BodyModel& body_model, const CollisionConfig& config);
-  /// This model at other bone lengths (metres, by bone; throws std::invalid_argument naming the
-  /// bone), or this one itself when they are its own: the default shapes resized, meshes kept.
-  static std::shared_ptr<const FilterModel> with_bone_lengths(const std::shared_ptr<const FilterModel>& model,
-                                                              const std::array<double, kBoneCount>& bone_lengths_m);
 };
 
 /// One solved (or smoothed) frame.
