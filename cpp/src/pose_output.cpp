@@ -11,6 +11,14 @@
 
 namespace kinfilter {
 
+namespace {
+
+// Two times this close are one instant: a frame time a span away is found by subtraction, which
+// rounds, so a keyframe exactly at the span's edge is kept by the smoother either way.
+constexpr double kSameTime_s = 1e-9;
+
+}  // namespace
+
 void place_followers(const SkeletonProfile& profile, PositionsMatrix& out, const PositionsMatrix& seen) {
   // Joints with no role turn rigidly with their segment. Followers of one segment come in a row
   // (a hand's three): its turn is made once for them, while none of them moves its ends.
@@ -59,7 +67,7 @@ Keyframe PoseFilter::smoothed_keyframe(long index) {
   used.clear();
   for (long i = start; i < state_.keyframe_count && i <= index + lookahead; ++i) {
     const Keyframe& f = state_.keyframes[i - start];
-    if (f.t_s < centre.t_s - config_.smoother.span_s - kMovedTolerance_m) continue;
+    if (f.t_s < centre.t_s - config_.smoother.span_s - kSameTime_s) continue;
     times.push_back(f.t_s);
     used.push_back(&f);
   }
@@ -168,7 +176,7 @@ std::vector<Pose> PoseFilter::emit(bool final) {
     const double next_t_s = state_.smoothed_count < state_.keyframe_count
                                 ? state_.keyframes[state_.smoothed_count - front].t_s
                                 : state_.keyframes.back().t_s;
-    if (state_.keyframes.front().t_s >= next_t_s - config_.smoother.span_s - kMovedTolerance_m) break;
+    if (state_.keyframes.front().t_s >= next_t_s - config_.smoother.span_s - kSameTime_s) break;
     work_.solved = std::move(state_.keyframes.front());
     state_.keyframes.pop_front();
   }
