@@ -138,10 +138,10 @@ def _url(name: str) -> str:
 
 
 def _download(name: str, expected: str, target: Path) -> Path:
-    where = (f"${DATA_ENV} ({_data_folder()}) does not hold it" if _data_folder() is not None
-             else f"${DATA_ENV} is not set")
+    folder = _data_folder()
+    data_folder = f"${DATA_ENV} ({folder}) does not hold it" if folder is not None else f"${DATA_ENV} is not set"
     if os.environ.get(OFFLINE_ENV, "") not in ("", "0"):
-        raise DatasetError(f"recording {name} is not on this machine ({where}, and {target} is absent), "
+        raise DatasetError(f"recording {name} is not on this machine ({data_folder}, and {target} is absent), "
                            f"and ${OFFLINE_ENV} forbids downloading it from {_url(name)}")
     import pooch
 
@@ -153,7 +153,7 @@ def _download(name: str, expected: str, target: Path) -> Path:
                                  downloader=pooch.HTTPDownloader(timeout=DOWNLOAD_TIMEOUT_S, progressbar=sys.stderr.isatty()))
     except Exception as error:  # pooch raises the HTTP client's errors and ValueError for a wrong hash
         raise DatasetError(f"cannot download recording {name} from {url}: {error}. Put the file at {target}, or "
-                           f"set ${DATA_ENV} to a folder that holds {name} ({where})") from error
+                           f"set ${DATA_ENV} to a folder that holds {name} ({data_folder})") from error
     return Path(fetched)
 
 
