@@ -101,9 +101,10 @@ def _recordings(inputs: Sequence[str]) -> Tuple[List[Path], bool]:
 def _filter(args: argparse.Namespace) -> int:
     import kinfilter
     from kinfilter.formats import UNITS_M, output_format
+    from kinfilter.formats.recording import check_profile_name
 
-    if args.profile is not None and args.profile not in kinfilter.profile_names():
-        raise ValueError(f"--profile: expected one of {list(kinfilter.profile_names())}, got {args.profile!r}")
+    if args.profile is not None:
+        check_profile_name(args.profile, "--profile")  # once, before any file
     if args.config is not None:
         kinfilter.Config.load(args.config)  # a bad config fails once, before any file
     if args.output_rate is not None:  # Config validates the rate: a bad one fails once too

@@ -20,7 +20,7 @@ from kinfilter.formats.bvh import UNITS_M, read_bvh, write_bvh
 from kinfilter.formats.c3d import read_c3d, write_c3d
 from kinfilter.formats.keraal_kinect import read_keraal_kinect
 from kinfilter.formats.keraal_vicon import read_keraal_vicon
-from kinfilter.formats.recording import Recording, file_error, temporary_path
+from kinfilter.formats.recording import Recording, check_profile_name, file_error, temporary_path
 from kinfilter.formats.trc import read_trc, write_trc
 
 READERS: Dict[str, Callable[..., Recording]] = {
@@ -168,8 +168,7 @@ def write(path: Union[str, Path], trajectory, profile: str, format: Optional[str
     temporary name in the same folder, then renamed: the path holds a whole file or none."""
     path = Path(path)
     name = output_format(path, format)
-    if profile not in _core.profile_names():
-        raise ValueError(f"profile: expected one of {list(_core.profile_names())}, got {profile!r}")
+    check_profile_name(profile)
     joints = _core.profile(profile).joint_count
     if trajectory.positions.ndim != 3 or trajectory.positions.shape[1:] != (joints, 3):
         raise ValueError(f"trajectory: expected positions (T, {joints}, 3) of profile {profile!r}, "

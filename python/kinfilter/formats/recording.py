@@ -52,8 +52,8 @@ class Recording:
     def profile_for(self, given: Optional[str]) -> str:
         """The profile to filter with: the file's, or ``given`` (``--profile``) when the file does
         not say; ValueError when they disagree or neither says."""
-        if given is not None and given not in _core.profile_names():
-            raise ValueError(f"profile= {given}: expected one of {list(_core.profile_names())}")
+        if given is not None:
+            check_profile_name(given, "profile=")
         if given is not None and self.profile is not None and given != self.profile:
             raise ValueError(f"profile= {given}: the file says its joints are {self.profile}'s")
         profile = self.profile or given
@@ -62,6 +62,12 @@ class Recording:
                              f"fit no profile or named mapping; pass profile= if they are one of "
                              f"{list(_core.profile_names())}")
         return profile
+
+
+def check_profile_name(name: str, argument: str = "profile") -> None:
+    """ValueError naming ``argument`` unless ``name`` is a shipped skeleton profile."""
+    if name not in _core.profile_names():
+        raise ValueError(f"{argument}: expected one of {list(_core.profile_names())}, got {name!r}")
 
 
 def file_error(path: Path, message: str, line: Optional[int] = None, frame: Optional[int] = None) -> ValueError:
