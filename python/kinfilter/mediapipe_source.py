@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import re
 import sys
 import tempfile
 from typing import Callable, List, Optional
@@ -119,11 +120,18 @@ def lift_landmarks(landmarks_px: np.ndarray, visibility: np.ndarray, depth: np.n
     return _core.Skeleton(user_id=0, positions_m=positions, confidence=confidence)
 
 
+# What MediaPipe's set-up writes: TFLite's INFO line, absl's note that it logs before being
+# initialised, and glog-style lines ("W0000 00:00:1798080751.564486   28609 file.cc:114] ...").
+_SET_UP_NOTE = re.compile(r"INFO: Created TensorFlow Lite |WARNING: All log messages before absl::InitializeLog\(\)"
+                          r"|[IWE]\d{4} \d\d:\d\d:\d+\.\d+ +\d+ [^ :]+:\d+\] ")
+
+
 class _HeldSetUpNotes:
-    """Holds back what MediaPipe's C++ core writes to the process's stderr while its graph sets
-    up: TFLite's and absl's INFO and W lines, which no setting silences (absl writes them before
-    its logging is initialised) and which its threads write from the graph's start until the
-    first image is through. ``release(failed=True)`` writes them out after all."""
+    """Holds back what the process writes to stderr while MediaPipe's graph sets up, from the
+    graph's start until the first image is through: its C++ core's TFLite and absl lines, which no
+    setting silences (absl writes them before its logging is initialised), come from its threads
+    in that time. ``release`` then writes out everything else held (nothing of the process's own
+    is lost), and ``release(failed=True)`` MediaPipe's lines too."""
 
     def __init__(self) -> None:
         sys.stderr.flush()
@@ -134,13 +142,15 @@ class _HeldSetUpNotes:
     def release(self, failed: bool = False) -> None:
         if self._saved is None:
             return
+        sys.stderr.flush()  # what Python buffered while held belongs to the held part
         os.dup2(self._saved, 2)
         os.close(self._saved)
         self._saved = None
-        if failed:
-            self._held.seek(0)
-            sys.stderr.write(self._held.read().decode(errors="replace"))
+        self._held.seek(0)
+        lines = self._held.read().decode(errors="replace").splitlines(keepends=True)
         self._held.close()
+        sys.stderr.write("".join(line for line in lines if failed or not _SET_UP_NOTE.match(line)))
+        sys.stderr.flush()
 
 
 class MediaPipeSkeletonSource:

@@ -2,6 +2,8 @@
 real photograph served as colour by the OpenNI2 test driver (astronaut_scene), through the real
 OpenNI2, with the network blocked for the process."""
 
+import subprocess
+import sys
 import textwrap
 
 import numpy as np
@@ -133,3 +135,23 @@ def test_mediapipe_finds_the_marked_joints_at_their_pixels_and_depths_through_op
         assert r["confidence"][i] == pytest.approx(r["visibility"][i]), joint
     for joint in astronaut_scene.HIDDEN:  # behind the helmet: below the filter's gate, Eq. (1)
         assert r["confidence"][profile.joint_index(joint)] < 0.5, joint
+
+
+def test_mediapipes_set_up_lines_are_held_back_and_nothing_else(tmp_path):
+    """What the process itself writes to stderr while MediaPipe sets up (through Python and
+    straight to the descriptor) still comes out; MediaPipe's own set-up lines do not."""
+    script = tmp_path / "set_up.py"
+    script.write_text(
+        "import os, sys\n"
+        "import numpy as np\n"
+        "from kinfilter.mediapipe_source import MediaPipeSkeletonSource\n"
+        "source = MediaPipeSkeletonSource(lambda x, y, d: np.array([x, y, d]))\n"
+        "print('ours, through Python', file=sys.stderr)\n"
+        "os.write(2, b'ours, to the descriptor\\n')\n"
+        "assert source.landmarks(np.zeros((64, 64, 3), np.uint8)) is None\n"
+        "print('ours, after', file=sys.stderr)\n"
+        "source.close()\n")
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    lines = done.stderr.splitlines()
+    assert lines == ["ours, through Python", "ours, to the descriptor", "ours, after"], lines
