@@ -215,30 +215,39 @@ void bind_filter(py::module_& m) {
       .def(
           "update",
           [](PoseFilter& f, const DoubleArray& positions, std::optional<DoubleArray> confidence,
-             std::optional<double> t_s, const std::optional<PyDepthFrame>& depth) {
+             std::optional<double> t_s, const std::optional<PyDepthFrame>& depth, const py::object& learner,
+             double learn_confidence_threshold) {
+            // The learner's stage in C++ terms: the frame's observed lengths are measured here,
+            // and the Python learner called once with them (it keeps its own state).
+            PoseFilter::BoneLearner learn;
+            if (!learner.is_none()) {
+              learn = [&](const auto& p, const auto& c) -> std::optional<std::array<double, kBoneCount>> {
+                const auto observed = observed_bone_lengths(f.profile(), p, c, learn_confidence_threshold);
+                const py::object lengths = learner(owned_array(observed.data(), {1, py::ssize_t{kBoneCount}}),
+                                                   positions, confidence ? py::object(*confidence) : py::none());
+                if (lengths.is_none()) return std::nullopt;
+                const auto array = lengths.cast<DoubleArray>();
+                require_shape(array, "the learner's bone_lengths_m", {kBoneCount});
+                std::array<double, kBoneCount> out;
+                std::memcpy(out.data(), array.data(), sizeof(out));
+                return out;
+              };
+            }
             return with_frame(f, positions, confidence, [&](const auto& p, const auto& c) {
-              if (!depth) return f.update(p, c, t_s);
+              if (!depth) return f.update(p, c, t_s, nullptr, learn);
               const DepthFrame view = depth->view();
-              return f.update(p, c, t_s, &view);
+              return f.update(p, c, t_s, &view, learn);
             });
           },
           py::arg("positions"), py::arg("confidence") = py::none(), py::arg("t_s") = py::none(),
-          py::arg("depth") = py::none(),
+          py::arg("depth") = py::none(), py::arg("learner") = py::none(),
+          py::arg("learn_confidence_threshold") = 0.0,
           "Filters one frame; returns the poses that became available (list of Pose). depth: the\n"
-          "DepthFrame that came with it (the depth check), or None.")
-      .def(
-          "check_frame",
-          [](const PoseFilter& f, const DoubleArray& positions,
-             std::optional<DoubleArray> confidence, std::optional<double> t_s, const std::optional<PyDepthFrame>& depth) {
-            with_frame(f, positions, confidence, [&](const auto& p, const auto& c) {
-              if (!depth) return f.check_frame(p, c, t_s);
-              const DepthFrame view = depth->view();
-              f.check_frame(p, c, t_s, &view);
-            });
-          },
-          py::arg("positions"), py::arg("confidence") = py::none(), py::arg("t_s") = py::none(),
-          py::arg("depth") = py::none(),
-          "Raises the ValueError update would for these arguments, and does nothing else.")
+          "DepthFrame that came with it (the depth check), or None. learner: called once the frame\n"
+          "is accepted and before it is solved, as learner(observed (1, 8) m, positions,\n"
+          "confidence), with the bones' observed_bone_lengths at learn_confidence_threshold; it\n"
+          "returns the (8,) lengths in metres to solve the frame with, or None to keep the model's.\n"
+          "What it raises, update raises, the filter unchanged.")
       .def("flush", &PoseFilter::flush, "Poses held back by the interpolation delay; ends the stream.")
       .def("reset", &PoseFilter::reset, "Forgets the stream; the model and config stay.")
       .def("set_bone_lengths", &PoseFilter::set_bone_lengths, py::arg("bone_lengths_m"),

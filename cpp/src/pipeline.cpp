@@ -2,7 +2,8 @@
 // (frame_stages), and PoseFilter::update, which checks the frame, runs them and releases the
 // poses the interpolation's delay lets go (pose_output.cpp: the smoother and the spline).
 //
-// Algorithm 1 of the paper, with the stages beyond it in their places:
+// Algorithm 1 of the paper, with the stages beyond it in their places (the learner of Sec. 4,
+// when the caller gives one, sets the model's lengths before them):
 //   observe ─> swap repair ─> depth check ─> torso root ─> neck ─> clavicles ─> trust
 //           ─> Eq. (1) gate / stand-in ─> placement (Eq. (2), limits, self-collision)
 //           ─> followers ─> [smoother] ─> spline (lines 7-11) ─> release
@@ -47,11 +48,23 @@ std::vector<Stage> frame_stages(const FilterConfig& config) {
 std::vector<Pose> PoseFilter::update(const Eigen::Ref<const PositionsMatrix>& positions,
                                      const Eigen::Ref<const ConfidenceVector>& confidence,
                                      std::optional<double> t_s, const DepthFrame* depth) {
+  return update(positions, confidence, t_s, depth, nullptr);
+}
+
+std::vector<Pose> PoseFilter::update(const Eigen::Ref<const PositionsMatrix>& positions,
+                                     const Eigen::Ref<const ConfidenceVector>& confidence,
+                                     std::optional<double> t_s, const DepthFrame* depth,
+                                     const BoneLearner& learner) {
   // The clock as frame_time() reads it.
   const long steps = t_s ? 0 : (state_.last_input_t_s ? state_.clock_steps + 1 : 0);
   const double base = t_s ? *t_s : state_.clock_base_s;
   const double time = frame_time(t_s);
   check_frame(positions, confidence, time, depth);
+  // Sec. 4: the learner reads the accepted frame, and its lengths make the model that solves it
+  // (set_bone_lengths checks them before it replaces the model).
+  if (learner) {
+    if (const auto lengths = learner(positions, confidence)) set_bone_lengths(*lengths);
+  }
   // Nothing below throws: the state changes only for an accepted frame.
   // A gap filled at the output rate would cost one pose per tick (10^5 for 1000 s at 100 Hz):
   // the stream before it ends instead, and this frame begins the next.

@@ -1000,10 +1000,6 @@ class PoseFilter:
     """
     def __init__(self, profile: SkeletonProfile, model: BodyModel, config: FilterConfig) -> None:
         ...
-    def check_frame(self, positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], confidence: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, t_s: typing.SupportsFloat | typing.SupportsIndex | None = None, depth: DepthFrame | None = None) -> None:
-        """
-        Raises the ValueError update would for these arguments, and does nothing else.
-        """
     def check_sequence(self, positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], confidence: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, timestamps_s: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None) -> None:
         """
         Raises the ValueError filter_sequence would for these shapes or timestamps
@@ -1032,10 +1028,14 @@ class PoseFilter:
         Gives a segment a triangle mesh as its detailed collision shape (see
         SelfCollision.set_segment_mesh); filter_sequence uses it too.
         """
-    def update(self, positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], confidence: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, t_s: typing.SupportsFloat | typing.SupportsIndex | None = None, depth: DepthFrame | None = None) -> list[Pose]:
+    def update(self, positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], confidence: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, t_s: typing.SupportsFloat | typing.SupportsIndex | None = None, depth: DepthFrame | None = None, learner: typing.Any = None, learn_confidence_threshold: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> list[Pose]:
         """
         Filters one frame; returns the poses that became available (list of Pose). depth: the
-        DepthFrame that came with it (the depth check), or None.
+        DepthFrame that came with it (the depth check), or None. learner: called once the frame
+        is accepted and before it is solved, as learner(observed (1, 8) m, positions,
+        confidence), with the bones' observed_bone_lengths at learn_confidence_threshold; it
+        returns the (8,) lengths in metres to solve the frame with, or None to keep the model's.
+        What it raises, update raises, the filter unchanged.
         """
     @property
     def collision(self) -> SelfCollision:

@@ -144,6 +144,7 @@ class Filter:
         streaming = dataclasses.replace(self.config, output_rate_hz=0.0)
         self._core = _core.PoseFilter(self.profile, model, streaming.core())
         self._core_lengths = None  # the learner's lengths array the core was last given
+        self._given_lengths = None  # what _learn_frame gave the frame being updated
         self._ended = False  # flush or filter_sequence ended the stream: the next frame begins anew
         self._all_tracked = np.ones(self.profile.joint_count)
 
@@ -187,19 +188,23 @@ class Filter:
             except OverflowError:  # an int beyond any float, 10**400
                 raise ValueError(f"t_s = {t_s!r}, expected a finite time in seconds") from None
         check_streaming_rate(self.config)
-        if self._learner is not None:
-            # The core judges the frame before the learner reads it, so a rejected frame changes
-            # nothing; an accepted one the core's update cannot reject.
-            self._core.check_frame(p, c, t_s, depth)
-            if self._ended:  # a new stream: the learner starts afresh, as a new filter's does
-                self._learner.reset()
-                self._ended = False
-            lengths = self._learner.update(p, self._all_tracked if c is None else c)
-            if lengths is not self._core_lengths:  # the same array while the lengths stay
-                self._core.set_bone_lengths(lengths.tolist())
-                self._core_lengths = lengths
-        released = self._core.update(p, c, t_s, depth)
+        if self._learner is None:
+            released = self._core.update(p, c, t_s, depth)
+        else:  # one call a frame: the core runs the learner's stage (_learn_frame) once it accepts the frame
+            released = self._core.update(p, c, t_s, depth, self._learn_frame, self.config.learn_confidence_threshold)
+            self._core_lengths = self._given_lengths
         return _pose(released[0]) if released else None
+
+    def _learn_frame(self, observed_m: np.ndarray, positions: np.ndarray, confidence: Optional[np.ndarray]):
+        """The learner's stage of a frame the core has accepted (so a rejected frame changes
+        nothing), before the core solves it: the lengths to solve it with, or None while they
+        stay the ones the core has."""
+        if self._ended:  # a new stream: the learner starts afresh, as a new filter's does
+            self._learner.reset()
+            self._ended = False
+        lengths = self._learner.update_observed(observed_m, positions, self._all_tracked if confidence is None else confidence)
+        self._given_lengths = lengths
+        return None if lengths is self._core_lengths else lengths  # the same array while the lengths stay
 
     def flush(self) -> Trajectory:
         """The poses still held back by the interpolation's delay; the stream then ends: the

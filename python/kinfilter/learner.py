@@ -128,6 +128,11 @@ class LimbLearner:
         must already have those shapes."""
         return self._advance(positions[None], confidence[None], record=False)
 
+    def update_observed(self, observed_m: np.ndarray, positions: np.ndarray, confidence: np.ndarray) -> np.ndarray:
+        """As ``update``, with the frame's ``_core.observed_bone_lengths`` (1, 8) m already
+        measured (the core's update measures them when it runs the learner's stage)."""
+        return self._advance(positions[None], confidence[None], record=False, observed=observed_m)
+
     def learn(self, positions: np.ndarray, confidence: np.ndarray) -> LearnedSequence:
         """Learns from frames (T, J, 3) m and (T, J) confidence, continuing from the state so far,
         exactly as ``update`` would frame by frame; returns what each frame gave."""
@@ -138,14 +143,17 @@ class LimbLearner:
         confidence. This learner's state is neither used nor changed."""
         return self.fresh().learn(positions, confidence)
 
-    def _advance(self, positions: np.ndarray, confidence: np.ndarray, record: bool):
+    def _advance(self, positions: np.ndarray, confidence: np.ndarray, record: bool,
+                 observed: Optional[np.ndarray] = None):
         """Algorithm 2 over a block of T frames, the one implementation behind ``update`` (T = 1)
         and ``learn``: the block's observed lengths are measured at once, each bone's running
         average and fixation advance frame by frame (_learn), and the lengths combine the
         averages with the prior. Returns the lengths after the last frame, or with ``record``
-        the block's LearnedSequence."""
+        the block's LearnedSequence. ``observed``: the block's observed lengths, if measured
+        already."""
         cfg = self.config
-        observed = _core.observed_bone_lengths(self.profile, positions, confidence, cfg.learn_confidence_threshold)
+        if observed is None:
+            observed = _core.observed_bone_lengths(self.profile, positions, confidence, cfg.learn_confidence_threshold)
         frames, first = len(observed), self._frame
         if record:  # the state before the block, which its first frames' records start from
             start = (self._mean[:], self._count[:], self._height()[0])

@@ -96,6 +96,50 @@ TEST(PoseFilter, ModelsTakenBackForNewLengthsNeverChangeUnderAKeyframeOrACopy) {
   run(copy, 20, 40);
 }
 
+// The learner's stage of update(): called once for each accepted frame, before it is solved (the
+// frame's pose has the lengths the learner gave for it), never for a rejected frame; a learner
+// that throws, or gives lengths the model refuses, leaves the filter as it was.
+TEST(PoseFilter, LearnerStageSolvesEachAcceptedFrameWithTheLengthsItGives) {
+  const SkeletonProfile& k = profile("kinect_v2");
+  const Eigen::VectorXd ones = Eigen::VectorXd::Ones(k.joint_count());
+  const BodyModel start = BodyModel::from_height(1.7);
+  FilterConfig config;
+  config.interpolation = Interpolation::none;  // each frame's pose is its own keyframe, at once
+  config.smoother.span_s = 0.0;
+  PoseFilter f(k, start, config);
+  int calls = 0;
+  std::array<double, kBoneCount> given = start.bone_lengths_m;
+  const PoseFilter::BoneLearner learner = [&](const auto& positions, const auto& confidence) {
+    EXPECT_EQ(positions.rows(), k.joint_count());
+    EXPECT_EQ(confidence.size(), k.joint_count());
+    ++calls;
+    for (double& b : given) b *= 1.01;
+    return std::optional<std::array<double, kBoneCount>>(given);
+  };
+  for (int i = 0; i < 3; ++i) {
+    const std::vector<Pose> out = f.update(standing(k), ones, 0.05 * i, nullptr, learner);
+    ASSERT_EQ(out.size(), 1u);
+    const LimbJoints& arm = k.limbs[0];
+    EXPECT_NEAR((out[0].positions.row(arm.middle) - out[0].positions.row(arm.root)).norm(), given[0], 1e-9);
+    EXPECT_EQ(f.model().bone_lengths_m, given);
+  }
+  EXPECT_EQ(calls, 3);
+  // A frame no later than the last is refused before the learner sees it.
+  EXPECT_THROW(f.update(standing(k), ones, 0.05, nullptr, learner), std::invalid_argument);
+  EXPECT_EQ(calls, 3);
+  const auto before = f.model().bone_lengths_m;
+  const PoseFilter::BoneLearner failing = [](const auto&, const auto&) -> std::optional<std::array<double, kBoneCount>> {
+    throw std::runtime_error("the learner failed");
+  };
+  EXPECT_THROW(f.update(standing(k), ones, 0.2, nullptr, failing), std::runtime_error);
+  std::array<double, kBoneCount> refused{};
+  const PoseFilter::BoneLearner too_short = [&](const auto&, const auto&) { return std::optional(refused); };
+  EXPECT_THROW(f.update(standing(k), ones, 0.2, nullptr, too_short), std::invalid_argument);
+  EXPECT_EQ(f.model().bone_lengths_m, before);
+  // The stream goes on from where it was: the next frame at 0.2 s is accepted.
+  EXPECT_EQ(f.update(standing(k), ones, 0.2, nullptr, nullptr).size(), 1u);
+}
+
 TEST(PoseFilter, OutputRateResamplesThroughTheModel) {
   const SkeletonProfile& k = profile("kinect_v2");
   FilterConfig c;

@@ -214,3 +214,36 @@ def test_the_version_is_the_cmake_projects():
 
     cmake = (Path(__file__).resolve().parents[2] / "CMakeLists.txt").read_text(encoding="utf-8")
     assert kinfilter.__version__ == re.search(r"project\(kinfilter VERSION ([0-9.]+)", cmake).group(1)
+
+
+class _CountingCore:
+    """The filter's core with every method call it receives counted: the Python-C++ crossings."""
+
+    def __init__(self, core):
+        self._core, self.calls = core, []
+
+    def __getattr__(self, name):
+        attribute = getattr(self._core, name)
+        if not callable(attribute):
+            return attribute
+
+        def counted(*args, **kwargs):
+            self.calls.append(name)
+            return attribute(*args, **kwargs)
+        return counted
+
+
+def test_streaming_calls_the_core_once_a_frame_with_the_learner_on(keraal_positions):
+    p = keraal_positions
+    reference = kinfilter.Filter("kinect_v2")
+    expected = [reference.update(p[k], t_s=k / 30.0) for k in range(40)]
+    f = kinfilter.Filter("kinect_v2")
+    counting = f._core = _CountingCore(f._core)
+    poses = [f.update(p[k], t_s=k / 30.0) for k in range(40)]
+    assert counting.calls == ["update"] * 40
+    # The learner ran in that one call: the lengths learned, and the poses those of a filter's.
+    assert f.bone_lengths == reference.bone_lengths != kinfilter.Filter("kinect_v2").bone_lengths
+    for pose, want in zip(poses, expected):
+        assert (pose is None) == (want is None)
+        if pose is not None:
+            assert pose.positions.tobytes() == want.positions.tobytes()

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
@@ -245,11 +246,22 @@ class PoseFilter {
   std::vector<Pose> update(const Eigen::Ref<const PositionsMatrix>& positions,
                            const Eigen::Ref<const ConfidenceVector>& confidence,
                            std::optional<double> t_s = std::nullopt, const DepthFrame* depth = nullptr);
+  /// The learner of the performer's bones (Sec. 4, Algorithm 2) as update() runs it: called
+  /// with a frame once update() has accepted it and before the frame is solved, so the model
+  /// solves the frame with lengths that include it; returns the lengths to solve it with
+  /// (metres, by bone index), or nothing to keep the model's. What it throws update() throws,
+  /// the filter's state unchanged.
+  using BoneLearner = std::function<std::optional<std::array<double, kBoneCount>>(
+      const Eigen::Ref<const PositionsMatrix>& positions, const Eigen::Ref<const ConfidenceVector>& confidence)>;
+  /// As update() above, with the learner's stage: a streaming caller (the Python filter) makes
+  /// one call a frame, the learner included.
+  std::vector<Pose> update(const Eigen::Ref<const PositionsMatrix>& positions,
+                           const Eigen::Ref<const ConfidenceVector>& confidence, std::optional<double> t_s,
+                           const DepthFrame* depth, const BoneLearner& learner);
   /// As update(), with the confidence of every joint 1 and the default clock.
   std::vector<Pose> update(const Eigen::Ref<const PositionsMatrix>& positions);
   /// Throws what update() would for these arguments (std::invalid_argument naming the bad one)
-  /// and does nothing else: a caller with its own per-frame state (the Python learner) checks
-  /// the frame before it reads it.
+  /// and does nothing else.
   void check_frame(const Eigen::Ref<const PositionsMatrix>& positions,
                    const Eigen::Ref<const ConfidenceVector>& confidence,
                    std::optional<double> t_s = std::nullopt, const DepthFrame* depth = nullptr) const;
