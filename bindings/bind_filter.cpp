@@ -89,7 +89,8 @@ py::dict kinfilter_bindings::trajectory_arrays(const Trajectory& traj, py::ssize
     std::memcpy(out_t.mutable_data(), traj.timestamps_s.data(), sizeof(double) * count);
   }
   return py::dict(py::arg("positions") = out_positions, py::arg("joint_angles") = out_angles,
-                  py::arg("flags") = out_flags, py::arg("timestamps") = out_t);
+                  py::arg("flags") = out_flags, py::arg("timestamps") = out_t,
+                  py::arg("trunk_references") = traj.trunk_references);
 }
 
 void bind_filter(py::module_& m) {
@@ -253,6 +254,9 @@ void bind_filter(py::module_& m) {
       .def("set_bone_lengths", &PoseFilter::set_bone_lengths, py::arg("bone_lengths_m"),
            "Replaces the bone lengths (metres, bone_names() order).")
       .def_property_readonly("model", &PoseFilter::model)
+      .def_property_readonly(
+          "trunk_references", [](const PoseFilter& f) { return f.trunk_references(); },  // a copy: the stream moves on
+          "the trunk's references as the stream has learned them so far")
       .def_property_readonly("config", &PoseFilter::config)
       .def_property_readonly("profile", &PoseFilter::profile)
       .def(

@@ -99,6 +99,19 @@ void bind_skeleton(py::module_& m) {
            "Largest allowed internal (internal=True) or external rotation (rad) at an elevation\n"
            "and flexion (rad), margin and widening included; pi where the rotation is free.");
 
+  py::class_<ClavicleReference>(m, "ClavicleReference",
+                                "A shoulder's learned place: its offset from the neck in the trunk frame.")
+      .def_property_readonly(
+          "offset_m", [](const ClavicleReference& r) { return std::array<double, 3>{r.offset_m.x(), r.offset_m.y(), r.offset_m.z()}; },
+          "[x, y, z] from the neck, metres: the hips' right, the trunk's up, forward")
+      .def_readonly("weight", &ClavicleReference::weight, "the trust of the frames averaged so far (0: unlearned)");
+  py::class_<GirdleReference>(m, "GirdleReference", "The shoulders' learned distance from the pelvis.")
+      .def_readonly("shoulders_from_pelvis_m", &GirdleReference::shoulders_from_pelvis_m)
+      .def_readonly("weight", &GirdleReference::weight, "the weight of the frames averaged so far (0: unlearned)");
+  py::class_<TrunkReferences>(m, "TrunkReferences",
+                              "The trunk's references the clavicle and neck tests learn (a performer's).")
+      .def_readonly("clavicles", &TrunkReferences::clavicles, "by arm: left, right")
+      .def_readonly("girdle", &TrunkReferences::girdle);
   py::class_<BodyModel>(m, "BodyModel", "Bone lengths (m) and joint limits of the performer.")
       .def_readonly_static("min_bone_length_m", &BodyModel::min_bone_length_m)
       .def_readonly_static("max_bone_length_m", &BodyModel::max_bone_length_m)
@@ -109,6 +122,16 @@ void bind_skeleton(py::module_& m) {
       .def_readonly("bone_lengths_m", &BodyModel::bone_lengths_m)
       .def_readonly("arm_limits", &BodyModel::arm_limits)
       .def_readonly("leg_limits", &BodyModel::leg_limits)
+      .def_readonly("trunk_references", &BodyModel::trunk_references,
+                    "the references each stream starts from (unlearned unless a performer file gave them)")
+      .def(
+          "with_trunk_references",
+          [](BodyModel model, const TrunkReferences& references) {
+            references.validate();
+            model.trunk_references = references;
+            return model;
+          },
+          py::arg("references"), "This model with the trunk references each stream starts from.")
       .def("limits", &BodyModel::limits, py::arg("limb"), py::return_value_policy::copy,
            "Limits of a limb (a Limb, or its index): arm_limits or leg_limits. IndexError for\n"
            "an index that names no limb.");

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -213,10 +214,30 @@ void BodyModel::check_bone_lengths(const std::array<double, kBoneCount>& bone_le
   }
 }
 
+void TrunkReferences::validate() const {
+  const auto check = [](const char* field, double value, double high) {
+    if (!(value >= 0.0 && value <= high)) {
+      std::ostringstream range;
+      range << "a finite value in [0, " << high << "]";
+      throw std::invalid_argument(describe("trunk_references", field, value, range.str().c_str()));
+    }
+  };
+  const double unbounded = std::numeric_limits<double>::max();
+  const char* const names[2][2] = {{"clavicle_left.offset_m (length)", "clavicle_left.weight"},
+                                   {"clavicle_right.offset_m (length)", "clavicle_right.weight"}};
+  for (int arm = 0; arm < 2; ++arm) {
+    check(names[arm][1], clavicles[arm].weight, unbounded);
+    check(names[arm][0], clavicles[arm].offset_m.norm(), kMaxTrunkReference_m);
+  }
+  check("girdle.weight", girdle.weight, unbounded);
+  check("girdle.shoulders_from_pelvis_m", girdle.shoulders_from_pelvis_m, kMaxTrunkReference_m);
+}
+
 void BodyModel::validate() const {
   check_bone_lengths(bone_lengths_m);
   arm_limits.validate("arm_limits");
   leg_limits.validate("leg_limits");
+  trunk_references.validate();
 }
 
 }  // namespace kinfilter

@@ -70,8 +70,8 @@ double repair_neck(const SkeletonProfile& profile, const TrustConfig& config, co
   const Vec3 pelvis = row(observed, profile.pelvis);
   const Vec3 l = row(observed, left), r = row(observed, right);
   const double from_pelvis = (0.5 * (l + r) - pelvis).norm();
-  const Vec3& left_offset = clavicles[index_of(Limb::arm_left)].offset;
-  const Vec3& right_offset = clavicles[index_of(Limb::arm_right)].offset;
+  const Vec3& left_offset = clavicles[index_of(Limb::arm_left)].offset_m;
+  const Vec3& right_offset = clavicles[index_of(Limb::arm_right)].offset_m;
   const bool learned = clavicles[0].weight > 0.0 && clavicles[1].weight > 0.0;
   const double width = learned ? cauchy(std::abs((l - r).norm() - (left_offset - right_offset).norm()),
                                         config.neck_scale_m)
@@ -127,13 +127,13 @@ std::array<double, 2> repair_shoulders(const SkeletonProfile& profile, const Tru
     ClavicleReference& reference = references[index_of(arm)];
     double w = 1.0;
     if (reference.weight > 0.0) {
-      w = cauchy(std::abs(local.norm() - reference.offset.norm()), config.clavicle_length_scale_m);
-      observed.row(shoulder) = (neck + axes * (w * local + (1.0 - w) * reference.offset)).transpose();
+      w = cauchy(std::abs(local.norm() - reference.offset_m.norm()), config.clavicle_length_scale_m);
+      observed.row(shoulder) = (neck + axes * (w * local + (1.0 - w) * reference.offset_m)).transpose();
     }
     trust[index_of(arm)] = w;
     if (reference.weight < config.clavicle_learn_frames) {
       reference.weight += w;
-      reference.offset += (w / reference.weight) * (local - reference.offset);
+      reference.offset_m += (w / reference.weight) * (local - reference.offset_m);
     }
   }
   return trust;

@@ -140,6 +140,61 @@ toml::table write_fields(const Struct& config) {
   return table;
 }
 
+// The trunk_references table's keys for arm `arm` (0 left, 1 right), and the girdle's.
+const char* const kClavicleOffsetKeys[2] = {"clavicle_left_offset_m", "clavicle_right_offset_m"};
+const char* const kClavicleWeightKeys[2] = {"clavicle_left_weight", "clavicle_right_weight"};
+const char* const kGirdleKey = "shoulders_from_pelvis_m";
+const char* const kGirdleWeightKey = "shoulders_from_pelvis_weight";
+
+double number_at(const std::string& path, const toml::table& table, const std::string& key, const std::string& name) {
+  const toml::node* node = table.get(key);
+  if (!node) fail(path, nullptr, "missing key " + name);
+  const auto value = as_double(*node);
+  if (!value || !std::isfinite(*value)) fail(path, node, name + ": expected a finite number");
+  return *value;
+}
+
+TrunkReferences read_trunk_references(const std::string& path, const toml::table& table) {
+  reject_unknown(path, table, "trunk_references.",
+                 {kClavicleOffsetKeys[0], kClavicleOffsetKeys[1], kClavicleWeightKeys[0], kClavicleWeightKeys[1],
+                  kGirdleKey, kGirdleWeightKey});
+  TrunkReferences out;
+  for (int arm = 0; arm < 2; ++arm) {
+    const std::string name = std::string("trunk_references.") + kClavicleOffsetKeys[arm];
+    const toml::node* node = table.get(kClavicleOffsetKeys[arm]);
+    if (!node) fail(path, nullptr, "missing key " + name);
+    const toml::array* xyz = node->as_array();
+    if (!xyz || xyz->size() != 3) fail(path, node, name + ": expected [x, y, z] in metres");
+    for (int i = 0; i < 3; ++i) {
+      const auto value = as_double(*xyz->get(static_cast<std::size_t>(i)));
+      if (!value || !std::isfinite(*value)) fail(path, node, name + ": expected [x, y, z] in metres");
+      out.clavicles[arm].offset_m[i] = *value;
+    }
+    out.clavicles[arm].weight =
+        number_at(path, table, kClavicleWeightKeys[arm], std::string("trunk_references.") + kClavicleWeightKeys[arm]);
+  }
+  out.girdle.shoulders_from_pelvis_m = number_at(path, table, kGirdleKey, std::string("trunk_references.") + kGirdleKey);
+  out.girdle.weight = number_at(path, table, kGirdleWeightKey, std::string("trunk_references.") + kGirdleWeightKey);
+  try {
+    out.validate();
+  } catch (const std::invalid_argument& error) {
+    fail(path, &table, error.what());
+  }
+  return out;
+}
+
+toml::table write_trunk_references(const TrunkReferences& references) {
+  toml::table table;
+  for (int arm = 0; arm < 2; ++arm) {
+    const Eigen::Vector3d& o = references.clavicles[arm].offset_m;
+    table.insert(kClavicleOffsetKeys[arm], toml::array{o.x(), o.y(), o.z()});
+    table.insert(kClavicleWeightKeys[arm], references.clavicles[arm].weight);
+  }
+  table.insert(kGirdleKey, references.girdle.shoulders_from_pelvis_m);
+  table.insert(kGirdleWeightKey, references.girdle.weight);
+  return table;
+}
+
 }  // namespace
 
 Performer load_performer(const std::string& path) {
@@ -153,11 +208,12 @@ Performer load_performer(const std::string& path) {
                                 ": not a performer file (not TOML: " + std::string(error.description()) + ")");
   }
   reject_unknown(path, file, "",
-                 {"version", "profile", "height_m", "height_source", "bone_lengths_m", "config", "learner"});
+                 {"version", "profile", "height_m", "height_source", "bone_lengths_m", "trunk_references", "config",
+                  "learner"});
   const auto version = required<std::int64_t>(path, file, "version", "version", "an integer");
-  if (version != kPerformerFileVersion) {
+  if (version < 1 || version > kPerformerFileVersion) {
     fail(path, file.get("version"),
-         "version = " + std::to_string(version) + ", expected " + std::to_string(kPerformerFileVersion));
+         "version = " + std::to_string(version) + ", expected 1 to " + std::to_string(kPerformerFileVersion));
   }
   Performer performer;
   performer.profile = required<std::string>(path, file, "profile", "profile", "a profile name");
@@ -193,6 +249,11 @@ Performer load_performer(const std::string& path) {
     bones[b] = *value;
   }
   performer.model = BodyModel::from_lengths(bones);
+  // Version 1 files have none: the filter then learns them in each stream.
+  if (const toml::node* trunk = file.get("trunk_references")) {
+    if (!trunk->is_table()) fail(path, trunk, "trunk_references: expected a table");
+    performer.model.trunk_references = read_trunk_references(path, *trunk->as_table());
+  }
 
   const toml::table& config = table_at(path, file, "config", "config");
   // Each value is judged by its field's range as it is read, so the message has its line; that
@@ -209,6 +270,7 @@ void save_performer(const std::string& path, const Performer& performer) {
                    {"height_m", performer.height_m},
                    {"height_source", performer.height_source},
                    {"bone_lengths_m", lengths},
+                   {"trunk_references", write_trunk_references(performer.model.trunk_references)},
                    {"config", write_fields(performer.config)}};
   // Written beside the target, then renamed over it: a reader never sees half a file.
   const std::string partial = path + ".partial";

@@ -112,7 +112,7 @@ FilterModel::FilterModel(const SkeletonProfile& profile, const BodyModel& body_m
     : body(body_model), collision(profile, body_model, config) {}  // the collision model validates both
 
 
-void StreamState::reset(int joints) {
+void StreamState::reset(int joints, const TrunkReferences& start) {
   keyframes.clear();
   smoothed.clear();
   keyframe_count = 0;
@@ -127,11 +127,10 @@ void StreamState::reset(int joints) {
   blend_from_root.assign(joints, Vec3::Zero());
   rejected.assign(joints, false);
   stand_in_start.assign(joints, StandInStart{});
-  clavicles = {};
-  girdle = {};
+  trunk_references = start;
 }
 
-void PoseFilter::reset() { state_.reset(profile_.joint_count()); }
+void PoseFilter::reset() { state_.reset(profile_.joint_count(), model_->body.trunk_references); }
 
 void PoseFilter::set_bone_lengths(const std::array<double, kBoneCount>& bone_lengths_m) {
   // filter_sequence gives the learner's lengths every frame, and they mostly stand still.

@@ -281,9 +281,10 @@ Trajectory PoseFilter::filter_sequence(
       throw std::invalid_argument("frame " + std::to_string(t) + ": " + e.what());
     }
   }
+  Trajectory traj;
+  traj.trunk_references = run.trunk_references();  // before flush() goes back to the model's
   for (auto& p : run.flush()) poses.push_back(std::move(p));
 
-  Trajectory traj;
   const long count = static_cast<long>(poses.size());
   traj.timestamps_s.resize(count);
   traj.positions.resize(count * joints, 3);

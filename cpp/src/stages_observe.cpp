@@ -76,7 +76,7 @@ void stage_neck(const FrameContext& c, StreamState& state, FrameWork& w) {
   // A neck the tracker threw aside goes back between the shoulders before they are judged by it.
   const int neck = c.profile.neck;
   const double trust = repair_neck(c.profile, c.config.trust, c.head_joints, w.positions, w.tracked,
-                                   state.clavicles, state.girdle);
+                                   state.trunk_references.clavicles, state.trunk_references.girdle);
   if (w.tracked[neck] && w.confidence[neck] * trust < c.config.confidence_threshold) {
     w.keyframe.flags[neck] |= flag_distrusted;
     if (w.tracked[c.profile.head]) w.keyframe.flags[c.profile.head] |= flag_distrusted;
@@ -86,7 +86,7 @@ void stage_neck(const FrameContext& c, StreamState& state, FrameWork& w) {
 void stage_clavicles(const FrameContext& c, StreamState& state, FrameWork& w) {
   // A shoulder the tracker lost goes toward its learned place before its arm is judged or placed.
   const std::array<double, 2> trust = repair_shoulders(c.profile, c.config.trust, w.positions, w.tracked,
-                                                       state.clavicles);
+                                                       state.trunk_references.clavicles);
   for (const Limb arm : kArms) {
     const int shoulder = c.profile.limb(arm).root;
     if (w.tracked[shoulder] && w.confidence[shoulder] * trust[index_of(arm)] < c.config.confidence_threshold) {

@@ -8,8 +8,8 @@ from kinfilter.config import Config
 from kinfilter.filter import Filter, Pose, Trajectory
 from kinfilter.formats import OUTPUT_FORMATS, Recording, read, write
 from kinfilter.multi import MultiFilter
-from kinfilter.performer import save_performer
+from kinfilter.performer import load_performer, save_performer
 
 __all__ = ["CaptureError", "Config", "DepthFrame", "DepthIntrinsics", "Filter", "MultiFilter", "OUTPUT_FORMATS",
-           "Pose", "Recording", "Trajectory", "capture", "profile_names", "read", "save_performer", "write"]
+           "Pose", "Recording", "Trajectory", "capture", "profile_names", "load_performer", "read", "save_performer", "write"]
 __version__ = _metadata.version("kinfilter")  # from CMakeLists.txt, through the package metadata

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['BodyModel', 'BodyRoster', 'Capture', 'CaptureError', 'CaptureOptions', 'CaptureStats', 'CollisionConfig', 'DepthFrame', 'DepthIntrinsics', 'DeviceInfo', 'FilterConfig', 'FollowerJoint', 'Frame', 'HeightSource', 'HeightSums', 'HoltConfig', 'HoltFilter', 'Interpolation', 'JointFlag', 'KeraalFileSkeletonSource', 'Limb', 'LimbJoints', 'LimbLimits', 'MultiFilter', 'MultiFilterConfig', 'NiteSkeletonSource', 'OneEuroConfig', 'OneEuroFilter', 'PERFORMER_FILE_VERSION', 'Performer', 'PlacedShape', 'Placement', 'Pose', 'PoseFilter', 'RecordingInfo', 'SelfCollision', 'SensorType', 'Skeleton', 'SkeletonProfile', 'SkeletonSource', 'SmootherConfig', 'StandInConfig', 'StandInMode', 'StreamInfo', 'TrustConfig', 'VideoMode', 'add_height_estimates', 'bone_names', 'built_with_openni2', 'contini_ratios', 'depth_intrinsics', 'frame_times_ns', 'height_range_m', 'interpolation_delay_frames', 'joint_angle_names', 'limb_names', 'list_devices', 'load_openni2', 'load_performer', 'max_coordinate_m', 'observed_bone_lengths', 'openni2_library_path', 'profile', 'profile_names', 'read_keraal_kinect_table', 'record', 'recording_info', 'segment_names']
+__all__: list[str] = ['BodyModel', 'BodyRoster', 'Capture', 'CaptureError', 'CaptureOptions', 'CaptureStats', 'ClavicleReference', 'CollisionConfig', 'DepthFrame', 'DepthIntrinsics', 'DeviceInfo', 'FilterConfig', 'FollowerJoint', 'Frame', 'GirdleReference', 'HeightSource', 'HeightSums', 'HoltConfig', 'HoltFilter', 'Interpolation', 'JointFlag', 'KeraalFileSkeletonSource', 'Limb', 'LimbJoints', 'LimbLimits', 'MultiFilter', 'MultiFilterConfig', 'NiteSkeletonSource', 'OneEuroConfig', 'OneEuroFilter', 'PERFORMER_FILE_VERSION', 'Performer', 'PlacedShape', 'Placement', 'Pose', 'PoseFilter', 'RecordingInfo', 'SelfCollision', 'SensorType', 'Skeleton', 'SkeletonProfile', 'SkeletonSource', 'SmootherConfig', 'StandInConfig', 'StandInMode', 'StreamInfo', 'TrunkReferences', 'TrustConfig', 'VideoMode', 'add_height_estimates', 'bone_names', 'built_with_openni2', 'contini_ratios', 'depth_intrinsics', 'frame_times_ns', 'height_range_m', 'interpolation_delay_frames', 'joint_angle_names', 'limb_names', 'list_devices', 'load_openni2', 'load_performer', 'max_coordinate_m', 'observed_bone_lengths', 'openni2_library_path', 'profile', 'profile_names', 'read_keraal_kinect_table', 'record', 'recording_info', 'segment_names']
 class Limb:
     """
     The four two-bone chains, in the core's limb order (limb_names()).
@@ -177,6 +177,44 @@ class LimbLimits:
     @property
     def rotation_taper_rad(self) -> float:
         ...
+class ClavicleReference:
+    """
+    A shoulder's learned place: its offset from the neck in the trunk frame.
+    """
+    @property
+    def offset_m(self) -> typing.Annotated[list[float], "FixedSize(3)"]:
+        """
+        [x, y, z] from the neck, metres: the hips' right, the trunk's up, forward
+        """
+    @property
+    def weight(self) -> float:
+        """
+        the trust of the frames averaged so far (0: unlearned)
+        """
+class GirdleReference:
+    """
+    The shoulders' learned distance from the pelvis.
+    """
+    @property
+    def shoulders_from_pelvis_m(self) -> float:
+        ...
+    @property
+    def weight(self) -> float:
+        """
+        the weight of the frames averaged so far (0: unlearned)
+        """
+class TrunkReferences:
+    """
+    The trunk's references the clavicle and neck tests learn (a performer's).
+    """
+    @property
+    def clavicles(self) -> typing.Annotated[list[ClavicleReference], "FixedSize(2)"]:
+        """
+        by arm: left, right
+        """
+    @property
+    def girdle(self) -> GirdleReference:
+        ...
 class BodyModel:
     """
     Bone lengths (m) and joint limits of the performer.
@@ -198,6 +236,10 @@ class BodyModel:
         Limits of a limb (a Limb, or its index): arm_limits or leg_limits. IndexError for
         an index that names no limb.
         """
+    def with_trunk_references(self, references: TrunkReferences) -> BodyModel:
+        """
+        This model with the trunk references each stream starts from.
+        """
     @property
     def arm_limits(self) -> LimbLimits:
         ...
@@ -207,6 +249,11 @@ class BodyModel:
     @property
     def leg_limits(self) -> LimbLimits:
         ...
+    @property
+    def trunk_references(self) -> TrunkReferences:
+        """
+        the references each stream starts from (unlearned unless a performer file gave them)
+        """
 class DepthIntrinsics:
     """
     A depth camera's pinhole model in OpenNI2's camera frame (x right, y up, z forward, metres): u = cx + fx x / z, v = cy - fy y / z.
@@ -1051,6 +1098,11 @@ class PoseFilter:
     @property
     def profile(self) -> SkeletonProfile:
         ...
+    @property
+    def trunk_references(self) -> TrunkReferences:
+        """
+        the trunk's references as the stream has learned them so far
+        """
 class CaptureError(RuntimeError):
     pass
 class DeviceInfo:
@@ -1768,6 +1820,6 @@ def segment_names() -> typing.Annotated[list[str], "FixedSize(13)"]:
     """
     Names of the body segments with a collision shape.
     """
-PERFORMER_FILE_VERSION: int = 1
+PERFORMER_FILE_VERSION: int = 2
 height_range_m: tuple = (0.5, 2.8)
 max_coordinate_m: float = 1000.0

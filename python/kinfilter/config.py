@@ -109,6 +109,12 @@ class _ConfigMethods:
             values = tomllib.loads(text)
         except tomllib.TOMLDecodeError as error:
             raise ValueError(f"config: not valid TOML: {error}") from None
+        return cls.from_tables(values)
+
+    @classmethod
+    def from_tables(cls, values: Mapping[str, Any]) -> "Config":
+        """A config from parsed TOML: a nested C++ config's knobs as a table (``{"collision":
+        {"clearance_m": 0.01}}``) or flat (``collision_clearance_m``)."""
         flat = {}
         for key, value in values.items():
             if isinstance(value, dict):

@@ -104,6 +104,10 @@ class Filter:
     floor_plane:
         (a, b, c, d) of the floor, a x + b y + c z + d = 0 in the input's frame (Kinect v2 and
         Azure Kinect report one), for the height estimate; None estimates the floor.
+    trunk_references:
+        The trunk's references each stream starts from (``Filter.trunk_references`` of a filter
+        that learned them, or a performer file's: ``kinfilter.load_performer``); None learns
+        them in each stream.
     """
 
     bone_names = BONE_NAMES
@@ -117,6 +121,7 @@ class Filter:
         *,
         learn: bool = True,
         floor_plane: Optional[Sequence[float]] = None,
+        trunk_references: Optional[_core.TrunkReferences] = None,
     ) -> None:
         if config is not None and not isinstance(config, (Config, Mapping)):
             raise ValueError(f"config: expected a Config, a mapping of its fields or None, got {type(config).__name__}")
@@ -140,12 +145,18 @@ class Filter:
             model = _core.BodyModel.from_lengths(given)
         else:
             model = _core.BodyModel.from_height(self.config.height_m)
+        if trunk_references is not None:
+            if not isinstance(trunk_references, _core.TrunkReferences):
+                raise ValueError(f"trunk_references: expected a kinfilter TrunkReferences (Filter.trunk_references) "
+                                 f"or None, got {type(trunk_references).__name__}")
+            model = model.with_trunk_references(trunk_references)
         # Streaming returns one pose per input frame; a requested output rate is for sequences.
         streaming = dataclasses.replace(self.config, output_rate_hz=0.0)
         self._core = _core.PoseFilter(self.profile, model, streaming.core())
         self._core_lengths = None  # the learner's lengths array the core was last given
         self._given_lengths = None  # what _learn_frame gave the frame being updated
         self._ended = False  # flush or filter_sequence ended the stream: the next frame begins anew
+        self._ended_trunk = None  # the trunk references the ended stream had
         self._all_tracked = np.ones(self.profile.joint_count)
 
     @property
@@ -161,6 +172,14 @@ class Filter:
         """The model's current bone lengths in metres, by bone name: after ``flush`` or
         ``filter_sequence``, those the stream ended with."""
         return dict(zip(BONE_NAMES, self._core.model.bone_lengths_m))
+
+    @property
+    def trunk_references(self) -> _core.TrunkReferences:
+        """The trunk's references the clavicle and neck tests learn (each shoulder's place from
+        the neck, the shoulders' distance from the pelvis), as the stream has learned them: after
+        ``flush`` or ``filter_sequence``, those the stream ended with. A performer file keeps them
+        (``kinfilter.save_performer``)."""
+        return self._ended_trunk if self._ended else self._core.trunk_references
 
     @property
     def height(self) -> Optional[HeightEstimate]:
@@ -190,6 +209,7 @@ class Filter:
         check_streaming_rate(self.config)
         if self._learner is None:
             released = self._core.update(p, c, t_s, depth)
+            self._ended = False
         else:  # one call a frame: the core runs the learner's stage (_learn_frame) once it accepts the frame
             released = self._core.update(p, c, t_s, depth, self._learn_frame, self.config.learn_confidence_threshold)
             self._core_lengths = self._given_lengths
@@ -210,6 +230,7 @@ class Filter:
         """The poses still held back by the interpolation's delay; the stream then ends: the
         next frame begins a new one, as in a new filter (``bone_lengths`` and ``height`` report
         the ended stream's until then)."""
+        self._ended_trunk = self._core.trunk_references
         poses = self._core.flush()
         self._ended = True
         return _trajectory_from_poses(poses, self.profile.joint_count)
@@ -236,6 +257,7 @@ class Filter:
         # The recording is the performer's latest stream: the filter ends as after flush(),
         # knowing what the learner learned from it.
         self._core.reset()
+        self._ended_trunk = out["trunk_references"]
         if learning is not None:
             self._learner = learner
             self._core.set_bone_lengths(learner.bone_lengths_m.tolist())

@@ -10,15 +10,15 @@ from pathlib import Path
 from typing import Optional, Union
 
 from kinfilter import _core
-from kinfilter.config import Config, _toml_value
+from kinfilter.config import Config, _toml_value, tomllib
 from kinfilter.filter import Filter
 from kinfilter.formats import read
 from kinfilter.formats.recording import temporary_path
 
 
 def save_performer(path: Union[str, Path], filter: Filter) -> Path:
-    """Writes what ``filter`` (one that learns) ended with: its profile, bone lengths and height
-    estimate, and its config (the core's knobs under ``[config]``, the learner's under
+    """Writes what ``filter`` (one that learns) ended with: its profile, bone lengths, height
+    estimate and trunk references, and its config (the core's knobs under ``[config]``, the learner's under
     ``[learner]`` as a record of how the lengths were learned). Written under a temporary name in
     the same folder, then renamed: the path holds a whole file or none."""
     if not isinstance(filter, Filter) or not filter.learn:
@@ -38,6 +38,7 @@ def save_performer(path: Union[str, Path], filter: Filter) -> Path:
         "[bone_lengths_m]",
         *(f"{name} = {_toml_value(float(length))}" for name, length in filter.bone_lengths.items()),
         "",
+        *_trunk_lines(filter.trunk_references),
         filter.config.to_toml(table="config", knobs="core"),
         "# the learner's settings that made these lengths (C++ does not learn, and ignores them)",
         filter.config.to_toml(table="learner", knobs="learner"),
@@ -50,6 +51,32 @@ def save_performer(path: Union[str, Path], filter: Filter) -> Path:
         if temporary.exists():
             temporary.unlink()
     return path
+
+
+def _trunk_lines(references) -> list:
+    """The ``[trunk_references]`` table (performer.hpp has its layout)."""
+    lines = ["# the trunk's learned references: each shoulder's place from the neck in the trunk frame [m]",
+             "# (the hips' right, the trunk's up, forward) and the shoulders' distance from the pelvis [m],",
+             "# each with the weight of the frames that made it",
+             "[trunk_references]"]
+    for side, clavicle in zip(("left", "right"), references.clavicles):
+        lines.append(f"clavicle_{side}_offset_m = [{', '.join(_toml_value(float(v)) for v in clavicle.offset_m)}]")
+        lines.append(f"clavicle_{side}_weight = {_toml_value(float(clavicle.weight))}")
+    lines.append(f"shoulders_from_pelvis_m = {_toml_value(float(references.girdle.shoulders_from_pelvis_m))}")
+    lines.append(f"shoulders_from_pelvis_weight = {_toml_value(float(references.girdle.weight))}")
+    return lines + [""]
+
+
+def load_performer(path: Union[str, Path]) -> Filter:
+    """A filter that runs as C++ does with the performer file at ``path``: its profile, bone
+    lengths, trunk references and config, learning nothing (``learn=False``). The file is read by
+    the C++ reader, whose ValueError names the file, the key and its line."""
+    performer = _core.load_performer(str(path))
+    document = tomllib.loads(Path(path).read_text(encoding="utf-8"))
+    # The learner's knobs, a record in the file, make the config whole; the core's are [config].
+    config = Config.from_tables({**document.get("learner", {}), **document["config"]})
+    return Filter(performer.profile, config, list(performer.model.bone_lengths_m), learn=False,
+                  trunk_references=performer.model.trunk_references)
 
 
 def calibrate(recording: Union[str, Path], out: Union[str, Path], profile: Optional[str] = None,

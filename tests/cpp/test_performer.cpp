@@ -72,6 +72,9 @@ TEST(Performer, SavedFileReadsBackTheSame) {
   p.config.output_rate_hz = 60.0;
   p.config.interpolation = kinfilter::Interpolation::linear;
   p.config.trust.max_speed_m_s = 7.5;
+  p.model.trunk_references.clavicles[0] = {{-0.17, -0.02, 0.01}, 30.0};
+  p.model.trunk_references.clavicles[1] = {{0.16, -0.03, 0.02}, 29.5};
+  p.model.trunk_references.girdle = {0.49, 30.0};
   const std::string path = ::testing::TempDir() + "saved_performer.toml";
   kinfilter::save_performer(path, p);
   const Performer back = load_performer(path);
@@ -79,6 +82,12 @@ TEST(Performer, SavedFileReadsBackTheSame) {
   EXPECT_EQ(back.height_m, p.height_m);
   EXPECT_EQ(back.height_source, p.height_source);
   EXPECT_EQ(back.model.bone_lengths_m, p.model.bone_lengths_m);
+  for (int arm = 0; arm < 2; ++arm) {
+    EXPECT_EQ(back.model.trunk_references.clavicles[arm].offset_m, p.model.trunk_references.clavicles[arm].offset_m);
+    EXPECT_EQ(back.model.trunk_references.clavicles[arm].weight, p.model.trunk_references.clavicles[arm].weight);
+  }
+  EXPECT_EQ(back.model.trunk_references.girdle.shoulders_from_pelvis_m, 0.49);
+  EXPECT_EQ(back.model.trunk_references.girdle.weight, 30.0);
   EXPECT_EQ(back.config.output_rate_hz, 60.0);
   EXPECT_EQ(back.config.interpolation, kinfilter::Interpolation::linear);
   EXPECT_EQ(back.config.trust.max_speed_m_s, 7.5);
@@ -96,10 +105,15 @@ TEST(Performer, UnwritablePathIsNamed) {
   }
 }
 
-TEST(Performer, ItsFilterKeepsTheLearnedLengths) {
-  const Performer p = load_performer(kFixture);
+TEST(Performer, ItsFilterKeepsTheLearnedLengthsAndStartsEachStreamFromItsTrunkReferences) {
+  Performer p = load_performer(kFixture);  // version 1: no trunk references, so unlearned
+  EXPECT_EQ(p.model.trunk_references.girdle.weight, 0.0);
+  p.model.trunk_references.girdle = {0.49, 30.0};
   kinfilter::PoseFilter filter(kinfilter::profile(p.profile), p.model, p.config);
   EXPECT_EQ(filter.model().bone_lengths_m, p.model.bone_lengths_m);
+  EXPECT_EQ(filter.trunk_references().girdle.shoulders_from_pelvis_m, 0.49);
+  filter.reset();
+  EXPECT_EQ(filter.trunk_references().girdle.shoulders_from_pelvis_m, 0.49);
 }
 
 TEST(Performer, BadFilesNameTheFileAndTheKey) {

@@ -2,6 +2,7 @@
 ``load_performer`` (through the binding) reads the same lengths and config back, a C++ PoseFilter
 made from it gives Python's poses, and bad files are errors naming the file and the key."""
 
+import re
 import sys
 
 import numpy as np
@@ -48,6 +49,49 @@ def test_calibrate_writes_what_the_filter_learned_and_cpp_reads_it(tmp_path, cap
     assert repr(performer.config) == repr(CONFIG.core())
 
 
+def _references(r) -> tuple:
+    return tuple((tuple(c.offset_m), c.weight) for c in r.clavicles) + (
+        (r.girdle.shoulders_from_pelvis_m, r.girdle.weight),)
+
+
+def test_the_trunk_references_are_the_performers_saved_loaded_and_used(tmp_path):
+    learned, recording = _learned()
+    references = _references(learned.trunk_references)
+    frozen = _core.FilterConfig().trust.clavicle_learn_frames
+    assert min(c[1] for c in references[:2]) >= frozen and references[2][1] > 0  # learned in the recording
+    path = kinfilter.save_performer(tmp_path / "p.toml", learned)
+    performer = _core.load_performer(str(path))
+    assert _references(performer.model.trunk_references) == references
+    # A stream starts from them, and goes back to them on reset.
+    loaded = kinfilter.load_performer(path)
+    assert _references(loaded.trunk_references) == references
+    fixed = kinfilter.Filter("kinect_v2", loaded.config, learned.bone_lengths, learn=False)
+    assert _references(fixed.trunk_references)[0][1] == 0.0
+    # Used: a filter that knows the trunk's references from the first frame judges the recording's
+    # first second otherwise than one that learns them, and ends with the same (frozen) ones.
+    first = slice(0, 30)
+    with_references = loaded.filter_sequence(recording.positions[first], recording.confidence[first],
+                                             recording.timestamps[first])
+    learning = fixed.filter_sequence(recording.positions[first], recording.confidence[first],
+                                     recording.timestamps[first])
+    assert not np.array_equal(with_references.positions, learning.positions)
+    assert _references(loaded.trunk_references) == references
+    loaded.reset()
+    assert _references(loaded.trunk_references) == references
+
+
+def test_a_version_1_file_loads_without_trunk_references(tmp_path):
+    learned, _ = _learned()
+    text = kinfilter.save_performer(tmp_path / "p.toml", learned).read_text(encoding="utf-8")
+    start, end = text.index("[trunk_references]"), text.index("[config]")
+    old = tmp_path / "v1.toml"
+    old.write_text(text[:start].replace(f"version = {_core.PERFORMER_FILE_VERSION}", "version = 1") + text[end:],
+                   encoding="utf-8")
+    performer = _core.load_performer(str(old))
+    assert [c.weight for c in performer.model.trunk_references.clavicles] == [0.0, 0.0]
+    assert performer.model.bone_lengths_m == _core.load_performer(str(tmp_path / "p.toml")).model.bone_lengths_m
+
+
 def test_the_file_holds_the_config_in_config_tomls_layout(tmp_path):
     learned, _ = _learned(CONFIG)
     document = tomllib.loads(kinfilter.save_performer(tmp_path / "p.toml", learned).read_text(encoding="utf-8"))
@@ -68,7 +112,7 @@ def test_cpp_filter_from_the_performer_gives_pythons_poses(tmp_path):
     learned, recording = _learned(CONFIG)
     performer = _core.load_performer(str(kinfilter.save_performer(tmp_path / "p.toml", learned)))
     cpp = _core.PoseFilter(_core.profile(performer.profile), performer.model, performer.config)
-    python = kinfilter.Filter("kinect_v2", CONFIG, bone_lengths=learned.bone_lengths, learn=False)
+    python = kinfilter.load_performer(tmp_path / "p.toml")
     compared = 0
     for positions, confidence, t_s in zip(recording.positions, recording.confidence, recording.timestamps):
         expected, got = python.update(positions, confidence, t_s), cpp.update(positions, confidence, t_s)
@@ -91,7 +135,15 @@ def _line_of(text: str, start: str) -> int:
 @pytest.mark.parametrize("edit, message", [
     (lambda text: text.replace("thigh_left = ", "thigh_leftt = "),
      lambda text: f":{_line_of(text, 'thigh_leftt')}: unknown key bone_lengths_m.thigh_leftt"),
-    (lambda text: text.replace("\nversion = 1\n", "\n"), lambda text: ": missing key version"),
+    (lambda text: text.replace(f"\nversion = {_core.PERFORMER_FILE_VERSION}\n", "\n"), lambda text: ": missing key version"),
+    (lambda text: re.sub(r"clavicle_left_offset_m = \[[^,]*,", 'clavicle_left_offset_m = ["x",', text),
+     lambda text: f":{_line_of(text, 'clavicle_left_offset_m')}: trunk_references.clavicle_left_offset_m: "
+                  "expected [x, y, z] in metres"),
+    (lambda text: re.sub(r"shoulders_from_pelvis_m = .*", "shoulders_from_pelvis_m = 3.0", text),
+     lambda text: f":{_line_of(text, '[trunk_references]')}: trunk_references.girdle.shoulders_from_pelvis_m = 3, "
+                  "expected a finite value in [0, 1]"),
+    (lambda text: re.sub(r"clavicle_right_weight = .*\n", "", text),
+     lambda text: ": missing key trunk_references.clavicle_right_weight"),
     (lambda text: text.replace("radius_scale = 1.0", "radius_scale = 99.0"),
      lambda text: f":{_line_of(text, 'radius_scale = 99')}: config.collision.radius_scale = 99, "
                   "expected a factor in [0.25, 2]"),

@@ -1,7 +1,9 @@
 #pragma once
 /// @file body_model.hpp
-/// The performer's model: bone lengths and joint-angle limits (Sec. 3, "Kinematics constraints").
+/// The performer's model: bone lengths and joint-angle limits (Sec. 3, "Kinematics constraints"),
+/// and the trunk's references the neck and clavicle tests learn.
 
+#include <Eigen/Core>
 #include <array>
 #include <utility>
 #include <vector>
@@ -94,12 +96,49 @@ struct LimbLimits {
   std::vector<std::pair<double, double>> whole_meridians_;
 };
 
-/// The model the filter enforces: bone lengths (metres) and the limits of each chain.
+/// Where a shoulder sits relative to the trunk, learned from the observations as Eq. (3) learns
+/// a bone: the mean of its offset from the neck, in the trunk frame (the hips' right, the
+/// trunk's up, forward), over the first `TrustConfig::clavicle_learn_frames` frames, each
+/// weighted by the trust the clavicle test gave it; then frozen.
+struct ClavicleReference {
+  Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();
+  double weight = 0.0;  ///< the trust of the frames averaged so far; 0 before the first
+};
+
+/// What the neck test learns besides the clavicles: the distance from the pelvis to the
+/// shoulders' midpoint, the mean over the first `TrustConfig::clavicle_learn_frames` frames, each
+/// weighted by how well the shoulders' width fits the clavicles' (1 before those are learned);
+/// then frozen.
+struct GirdleReference {
+  double shoulders_from_pelvis_m = 0.0;
+  double weight = 0.0;  ///< the weight of the frames averaged so far; 0 before the first
+};
+
+/// The trunk's references, a performer's as its bone lengths are: a stream learns them (the
+/// clavicle and neck tests, observation_trust.hpp), and a performer file keeps them.
+struct TrunkReferences {
+  /// By arm: left, then right (index_of(Limb::arm_left), index_of(Limb::arm_right)).
+  std::array<ClavicleReference, 2> clavicles;
+  GirdleReference girdle;
+
+  /// Throws std::invalid_argument naming the field ("trunk_references.girdle.weight = ...")
+  /// unless every value is finite, every weight >= 0, and each learned place (weight > 0) lies
+  /// within kMaxTrunkReference_m of its origin.
+  void validate() const;
+};
+
+/// The farthest a learned shoulder may sit from the neck, or the shoulders from the pelvis,
+/// metres: twice a tall adult's (a place beyond it was not learned from a body).
+constexpr double kMaxTrunkReference_m = 1.0;
+
+/// The model the filter enforces: bone lengths (metres) and the limits of each chain, and the
+/// trunk's references each stream starts from (unlearned unless a performer file gave them).
 struct BodyModel {
   /// Indexed by bone (see bone_names()).
   std::array<double, kBoneCount> bone_lengths_m{};
   LimbLimits arm_limits;
   LimbLimits leg_limits;
+  TrunkReferences trunk_references;
 
   /// The range validate() accepts for every bone length, metres.
   static constexpr double min_bone_length_m = 0.02;

@@ -88,23 +88,6 @@ struct TrustConfig {
   void validate() const { validate_fields(*this, "config.trust"); }
 };
 
-/// Where a shoulder sits relative to the trunk, learned from the observations as Eq. (3) learns
-/// a bone: the mean of its offset from the neck, in the trunk frame (the hips' right, the
-/// trunk's up, forward), over the first `clavicle_learn_frames` frames, each weighted by the
-/// trust the clavicle test gave it; then frozen.
-struct ClavicleReference {
-  Vec3 offset = Vec3::Zero();
-  double weight = 0.0;  ///< the trust of the frames averaged so far; 0 before the first
-};
-
-/// What the neck test learns besides the clavicles: the distance from the pelvis to the
-/// shoulders' midpoint, the mean over the first `clavicle_learn_frames` frames, each weighted by
-/// how well the shoulders' width fits the clavicles' (1 before those are learned); then frozen.
-struct GirdleReference {
-  double shoulders_from_pelvis_m = 0.0;
-  double weight = 0.0;  ///< the weight of the frames averaged so far; 0 before the first
-};
-
 /// The neck test, before the clavicle test judges the shoulders against the neck: the tracker
 /// throws its neck and head aside while both shoulders stay (KERAAL ELK's lying performer: 17
 /// and 26 cm in one frame). A neck far from both shoulders' learned places is wrong when the

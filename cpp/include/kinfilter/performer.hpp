@@ -5,7 +5,11 @@
 /// learns nothing on the device.
 ///
 /// The file: `version`, `profile`, `height_m`, `height_source` at the top; the `[bone_lengths_m]`
-/// table, one length a bone (metres, named by bone_names()); `[config]`, FilterConfig's fields in
+/// table, one length a bone (metres, named by bone_names()); `[trunk_references]` (from version
+/// 2; BodyModel::trunk_references): `clavicle_left_offset_m` and `clavicle_right_offset_m`, each
+/// shoulder's [x, y, z] from the neck in the trunk frame, metres, with `clavicle_left_weight`
+/// and `clavicle_right_weight`, and `shoulders_from_pelvis_m` with `shoulders_from_pelvis_weight`
+/// (a weight of clavicle_learn_frames or more is a learned, frozen reference); `[config]`, FilterConfig's fields in
 /// the layout of Python's Config.to_toml (a nested config as `[config.collision]`, an enum by its
 /// name; a missing field keeps its default); and `[learner]`, the Python learner's settings that
 /// made the lengths, kept as a record and not read here.
@@ -18,12 +22,13 @@
 namespace kinfilter {
 
 /// The file layout load_performer() reads and save_performer() writes.
-constexpr int kPerformerFileVersion = 1;
+/// (load_performer also reads the versions before it: 1 had no [trunk_references].)
+constexpr int kPerformerFileVersion = 2;
 
 struct Performer {
   /// The tracker profile the lengths were learned on (see profile_names()).
   std::string profile;
-  /// The learned bone lengths with the default limits.
+  /// The learned bone lengths and trunk references, with the default limits.
   BodyModel model;
   /// The height estimate and where it came from (Python's HeightEstimate.source).
   double height_m = 0.0;

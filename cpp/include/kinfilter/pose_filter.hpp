@@ -215,6 +215,9 @@ struct Trajectory {
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> joint_angles_rad;
   /// (T, J).
   Eigen::Matrix<std::uint16_t, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> flags;
+  /// The trunk's references as the recording's last stream ended with them (a performer's, as
+  /// its bone lengths are).
+  TrunkReferences trunk_references;
 };
 
 /// Throws std::invalid_argument ("timestamps[k] = ...") unless a recording's timestamps, in
@@ -304,6 +307,9 @@ class PoseFilter {
                         const Eigen::Ref<const TrianglesMatrix>& triangles);
 
   const BodyModel& model() const { return model_->body; }
+  /// The trunk's references as the stream has learned them so far, from the model's at its
+  /// start (BodyModel::trunk_references; reset() goes back to those).
+  const TrunkReferences& trunk_references() const { return state_.trunk_references; }
   const FilterConfig& config() const { return config_; }
   const SkeletonProfile& profile() const { return profile_; }
   const SelfCollision& collision() const { return model_->collision; }

@@ -95,13 +95,12 @@ struct StreamState {
   std::vector<Vec3> blend_from_root;
   JointMask rejected;
   std::vector<StandInStart> stand_in_start;
-  /// Each arm's learned shoulder place (the clavicle test, observation_trust.hpp).
-  std::array<ClavicleReference, 2> clavicles;
-  /// The shoulders' learned distance from the pelvis (the neck test, observation_trust.hpp).
-  GirdleReference girdle;
+  /// The trunk's references as learned so far (the clavicle and neck tests, observation_trust.hpp),
+  /// from the model's at the stream's start.
+  TrunkReferences trunk_references;
 
-  /// Back to a stream's start, for a skeleton of `joints` joints.
-  void reset(int joints);
+  /// Back to a stream's start, for a skeleton of `joints` joints and a model's references.
+  void reset(int joints, const TrunkReferences& start);
 };
 
 /// The storage one frame's stages work in, kept from frame to frame so that a frame allocates
