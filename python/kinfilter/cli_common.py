@@ -13,7 +13,7 @@ import sys
 # judges one (both match the name with an optional "="); ``format=`` alone, since the writers'
 # ``format:`` is the output's (--format, the same word).
 FLAGS = {"format=": "--input-format", "body_id": "--body", "unit_m": "--unit", "profile=": "--profile",
-         "Config.output_rate_hz": "--output-rate"}
+         "Config.output_rate_hz": "--output-rate", "video=": "--video", "camera=": "--camera"}
 _KEYWORDS = re.compile("|".join(re.escape(k) if k.endswith("=") or "." in k else rf"\b{re.escape(k)}\b=?"
                                 for k in FLAGS))
 

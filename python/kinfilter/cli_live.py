@@ -1,6 +1,7 @@
-"""``kinfilter live [URI | file.oni] [--view] [--save OUT.rrd] [--out FILE]``: capture, MediaPipe
-skeletons, a filter per person, and the view or a file, with the rate, each stage's time and the
-dropped frames on stderr while it runs. Ctrl-C stops it and still writes the output whole."""
+"""``kinfilter live [URI | file.oni | --video FILE | --camera N] [--view] [--save OUT.rrd] [--out
+FILE]``: capture, MediaPipe skeletons, a filter per person, and the view or a file, with the rate,
+each stage's time and the dropped frames on stderr while it runs. Ctrl-C stops it and still writes
+the output whole."""
 
 from __future__ import annotations
 
@@ -34,7 +35,7 @@ def _live(args: argparse.Namespace) -> int:
         print(f"live: {status.line()}", end=end, file=sys.stderr, flush=True)
 
     try:
-        result = live.run(args.uri, out=None if args.out is None else Path(args.out), view=view, save=save,
+        result = live.run(args.uri, video=args.video, camera=args.camera, out=None if args.out is None else Path(args.out), view=view, save=save,
                           config=None if args.config is None else Config.load(args.config),
                           queue_capacity=args.queue, stop=stop, on_status=show)
     finally:
@@ -42,7 +43,7 @@ def _live(args: argparse.Namespace) -> int:
     if interactive:
         print(file=sys.stderr)
     s = result.status
-    how = "stopped by Ctrl-C" if stop.is_set() else "the recording ended"
+    how = "stopped by Ctrl-C" if stop.is_set() else "the video ended" if args.video else "the recording ended"
     print(f"live: {how} after {s.elapsed_s:.1f} s: {s.frames} frames read, {s.with_person} with a person, "
           f"{s.poses} filtered poses; captured {s.captured}, dropped {s.dropped} (full queue), skipped {s.skipped} (device)")
     for path in result.written:
@@ -58,8 +59,19 @@ def _live(args: argparse.Namespace) -> int:
 def add_command(commands) -> None:
     from kinfilter.cli_common import count_of
 
-    command = commands.add_parser("live", help="filter an OpenNI2 camera or .oni recording live (MediaPipe skeletons)")
-    command.add_argument("uri", nargs="?", default="", help="device URI or .oni file (default: the first device)")
+    def camera_index(text: str) -> int:
+        if not text.isdigit():
+            raise argparse.ArgumentTypeError(f"expected a camera index of 0 or more, got {text!r}")
+        return int(text)
+
+    command = commands.add_parser("live", help="filter an OpenNI2 camera, .oni recording, video or webcam live "
+                                  "(MediaPipe skeletons)")
+    source = command.add_mutually_exclusive_group()
+    source.add_argument("uri", nargs="?", default="", help="OpenNI2 device URI or .oni file (default: the first device)")
+    source.add_argument("--video", metavar="FILE", help="a video file instead (OpenCV reads it; no depth: "
+                        "MediaPipe's world landmarks)")
+    source.add_argument("--camera", metavar="N", type=camera_index,
+                        help="an ordinary camera instead, by OpenCV's index (0 the first; no depth)")
     command.add_argument("--view", action="store_true", help="show the raw and filtered skeletons in the Rerun viewer")
     command.add_argument("--save", metavar="OUT.rrd", help="write the view to a Rerun recording instead")
     command.add_argument("--out", metavar="FILE", help="write the filtered poses (.csv .npz .json)")

@@ -1,6 +1,10 @@
 """Live filtering: OpenNI2 capture -> MediaPipe skeletons -> a filter per person -> view or file.
 
-The sensor runs in the C++ capture thread and hands frames over through its bounded queue; this
+Or, with no depth camera, a video file or a camera through OpenCV (``kinfilter.video_capture``)
+-> MediaPipe's world landmarks -> the same filters and outputs, with no depth check.
+
+The sensor runs in the C++ capture thread (OpenCV's: a Python reader thread) and hands frames
+over through its bounded queue; this
 loop, on the consumer's side, runs the skeleton source, the filters (``kinfilter.MultiFilter``)
 and the outputs. When the loop falls behind the sensor, the queue drops its oldest frames and
 counts them (``Session.stats.dropped``): the sensor is never stalled. ``stop`` (set by Ctrl-C in
@@ -138,16 +142,23 @@ class LiveResult:
     written: List[Path]
 
 
-def run(uri: str, *, out: Optional[Path] = None, view: Optional[str] = None, save: Optional[Path] = None,
-        config=None, queue_capacity: int = 8, stop: Optional[threading.Event] = None,
-        on_status: Optional[Callable[[Status], None]] = None, status_period_s: float = 1.0) -> LiveResult:
-    """Runs the pipeline on ``uri`` (a device URI, "" for the first device, or an ``.oni`` file)
-    until the recording ends or ``stop`` is set. out: the output file of filtered poses (any
-    ``kinfilter.OUTPUT_FORMATS`` suffix). view: None, "spawn" (a Rerun viewer) or "save" (the
-    Rerun recording ``save``). on_status: called about every ``status_period_s`` seconds; the
-    result holds the final status. Raises CaptureError as capture does."""
-    from kinfilter.mediapipe_source import PROFILE_NAME, MediaPipeSkeletonSource
+def run(uri: str = "", *, video: Optional[Path] = None, camera: Optional[int] = None, out: Optional[Path] = None,
+        view: Optional[str] = None, save: Optional[Path] = None, config=None, queue_capacity: int = 8,
+        stop: Optional[threading.Event] = None, on_status: Optional[Callable[[Status], None]] = None,
+        status_period_s: float = 1.0) -> LiveResult:
+    """Runs the pipeline on one source until it ends or ``stop`` is set: ``uri`` (an OpenNI2
+    device URI, "" for the first device, or an ``.oni`` file), or ``video`` (a video file OpenCV
+    reads: every frame, at the file's times), or ``camera`` (an OpenCV camera index); with
+    ``video`` or ``camera`` the skeletons are MediaPipe's world landmarks and there is no depth
+    check. out: the output file of filtered poses (any ``kinfilter.OUTPUT_FORMATS`` suffix).
+    view: None, "spawn" (a Rerun viewer) or "save" (the Rerun recording ``save``). on_status:
+    called about every ``status_period_s`` seconds; the result holds the final status. Raises
+    CaptureError as capture does, and naming ``video=`` or ``camera=`` when those do not open."""
+    from kinfilter.mediapipe_source import PROFILE_NAME
 
+    given = [name for name, value in (("uri", uri or None), ("video", video), ("camera", camera)) if value is not None]
+    if len(given) > 1:
+        raise ValueError(f"{', '.join(given)}: expected one source, got {len(given)}")
     if view not in (None, "spawn", "save"):
         raise ValueError(f"view: expected None, 'spawn' or 'save', got {view!r}")
     if (view == "save") != (save is not None):
@@ -165,15 +176,9 @@ def run(uri: str, *, out: Optional[Path] = None, view: Optional[str] = None, sav
     status = Status()
     totals = dict.fromkeys(STAGES, 0.0)
     period_frames = 0
-    with capture.open(uri, queue_capacity=queue_capacity, start=False) as session, contextlib.ExitStack() as closing:
-        # MediaPipe finds landmarks on the colour image, read at the same pixels of the depth map.
-        # A recording's player may not say how it was recorded, so only a device is held to it.
-        if not session.is_recording_file and not session.depth_registered_to_color:
-            raise capture.CaptureError(
-                f"{session.uri}: its depth cannot be registered to its colour image (no colour stream, or "
-                "the device does not support OpenNI2's depth-to-colour registration), so MediaPipe's "
-                "landmarks would take other pixels' depth")
-        source = closing.enter_context(MediaPipeSkeletonSource(session.depth_to_world))
+    with contextlib.ExitStack() as closing:
+        source = _open_source(closing, uri, video, camera, queue_capacity)
+        session = source.session
         outputs = _Outputs(multi.profile, out, view, save)
         # Started once MediaPipe has loaded its model, so that no frame waits for that.
         session.start()
@@ -181,7 +186,7 @@ def run(uri: str, *, out: Optional[Path] = None, view: Optional[str] = None, sav
         while not stop.is_set():
             t0 = time.perf_counter()
             try:
-                frame = session._core.read(READ_SLICE_S)  # None: the recording has ended
+                frame = source.read(READ_SLICE_S)  # None: the recording has ended
             except capture.CaptureError:
                 # A device failure ends the session; a slice without a frame only does after
                 # FRAME_TIMEOUT_S of them.
@@ -192,12 +197,12 @@ def run(uri: str, *, out: Optional[Path] = None, view: Optional[str] = None, sav
                 break
             t1 = last_frame = time.perf_counter()
             totals["read"] += t1 - t0
-            skeletons = source.skeletons_for(frame, FRAME_TIMEOUT_S)
+            skeletons = source.skeletons.skeletons_for(frame, FRAME_TIMEOUT_S)
             t2 = time.perf_counter()
             # The depth check (docs/guide/depth.md): every body against the depth map the
-            # landmarks were lifted from.
+            # landmarks were lifted from, where there is one.
             poses = multi.update([(s.user_id, s.positions_m, s.confidence) for s in skeletons], frame.t_s,
-                                 session.depth_frame(frame))
+                                 source.depth_of(frame))
             t3 = time.perf_counter()
             outputs.add(status.frames, frame, skeletons, poses, multi)
             t4 = time.perf_counter()
@@ -220,6 +225,40 @@ def run(uri: str, *, out: Optional[Path] = None, view: Optional[str] = None, sav
                       time.perf_counter() - started)
         written = outputs.finish(held)
     return LiveResult(status, written)
+
+
+@dataclasses.dataclass(frozen=True)
+class _Source:
+    """What the loop reads: the session (``start``, ``stop``, ``running``, ``stats``), its read
+    (a frame, None at the end, CaptureError when none comes in time), the skeleton source, and
+    each frame's depth for the depth check (None: there is none)."""
+
+    session: object
+    read: Callable[[float], object]
+    skeletons: object
+    depth_of: Callable[[object], object]
+
+
+def _open_source(closing: contextlib.ExitStack, uri: str, video, camera, queue_capacity: int) -> _Source:
+    from kinfilter.mediapipe_source import MediaPipeSkeletonSource
+
+    if video is None and camera is None:
+        session = closing.enter_context(capture.open(uri, queue_capacity=queue_capacity, start=False))
+        # MediaPipe finds landmarks on the colour image, read at the same pixels of the depth map.
+        # A recording's player may not say how it was recorded, so only a device is held to it.
+        if not session.is_recording_file and not session.depth_registered_to_color:
+            raise capture.CaptureError(
+                f"{session.uri}: its depth cannot be registered to its colour image (no colour stream, or "
+                "the device does not support OpenNI2's depth-to-colour registration), so MediaPipe's "
+                "landmarks would take other pixels' depth")
+        skeletons = closing.enter_context(MediaPipeSkeletonSource(session.depth_to_world))
+        return _Source(session, session._core.read, skeletons, session.depth_frame)
+    from kinfilter import video_capture
+
+    session = closing.enter_context(video_capture.open_video(video, queue_capacity=queue_capacity) if camera is None
+                                    else video_capture.open_camera(camera, queue_capacity=queue_capacity))
+    skeletons = closing.enter_context(MediaPipeSkeletonSource(depth_to_world=None))
+    return _Source(session, session.read, skeletons, lambda frame: None)
 
 
 def _close_period(status: Status, totals: Dict[str, float], frames: int, period_s: float, session, elapsed_s: float):

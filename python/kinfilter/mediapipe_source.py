@@ -9,6 +9,11 @@ confidence is MediaPipe's visibility times the depth's validity. The skeleton is
 ``blazepose`` profile: the 33 landmarks, then ``pelvis`` and ``neck``, the midpoints of the hips
 and of the shoulders.
 
+Without depth (a video or a webcam: ``kinfilter.video_capture``) the source gives MediaPipe's
+world landmarks instead: its own 3D estimate in metres with the origin between the hips, y turned
+up to the frame the depth-lifted skeleton has (x right, y up, z away from the camera), confidence
+MediaPipe's visibility.
+
 The source has the interface of the C++ sources (``profile``, ``skeletons_for(frame,
 timeout_s)``), and runs on the consumer's side of the capture queue (``kinfilter live``): a
 tracker in Python on the capture thread would hold the GIL for tens of milliseconds a frame and
@@ -113,6 +118,35 @@ def lift_landmarks(landmarks_px: np.ndarray, visibility: np.ndarray, depth: np.n
         if validity > 0.0:
             positions[i] = depth_to_world(float(x_px), float(y_px), depth_m)
             confidence[i] = float(np.clip(seen, 0.0, 1.0)) * validity
+    return _with_midpoints(profile, positions, confidence)
+
+
+def world_skeleton(world_m: np.ndarray, visibility: np.ndarray) -> _core.Skeleton:
+    """The ``blazepose`` skeleton of MediaPipe's 33 world landmarks ``world_m`` (33, 3) in its frame
+    (metres, origin between the hips, x right, y down, z away from the camera) with their
+    ``visibility`` (33,): positions (35, 3) with y turned up (x right, y up, z away, as
+    ``lift_landmarks`` gives them), confidence = visibility; pelvis and neck as there."""
+    world_m = np.asarray(world_m, dtype=np.float64)
+    visibility = np.asarray(visibility, dtype=np.float64)
+    if world_m.shape != (LANDMARK_COUNT, 3):
+        raise ValueError(f"world_m: expected shape ({LANDMARK_COUNT}, 3), got {world_m.shape}")
+    if visibility.shape != (LANDMARK_COUNT,):
+        raise ValueError(f"visibility: expected shape ({LANDMARK_COUNT},), got {visibility.shape}")
+    profile = _core.profile(PROFILE_NAME)
+    positions = np.full((profile.joint_count, 3), np.nan)
+    confidence = np.zeros(profile.joint_count)
+    positions[:LANDMARK_COUNT] = world_m * _Y_UP
+    confidence[:LANDMARK_COUNT] = np.clip(visibility, 0.0, 1.0)
+    return _with_midpoints(profile, positions, confidence)
+
+
+# MediaPipe's world frame has y down; the profile's (OpenNI2's depth-to-world) has it up.
+_Y_UP = np.array([1.0, -1.0, 1.0])
+
+
+def _with_midpoints(profile, positions: np.ndarray, confidence: np.ndarray) -> _core.Skeleton:
+    """The skeleton with pelvis and neck, the midpoints of the hips and shoulders, as confident as
+    the less confident of the two."""
     for joint, (a, b) in (("pelvis", ("left_hip", "right_hip")), ("neck", ("left_shoulder", "right_shoulder"))):
         ia, ib = profile.joint_index(a), profile.joint_index(b)
         positions[profile.joint_index(joint)] = 0.5 * (positions[ia] + positions[ib])
@@ -157,15 +191,18 @@ class MediaPipeSkeletonSource:
     """MediaPipe Pose on each frame's colour image, lifted to 3D with its depth map; one person.
 
     depth_to_world: the session's converter (``Session.depth_to_world``): a depth pixel and a
-    depth in metres to camera-frame metres. lift: how depths are read (LiftConfig).
+    depth in metres to camera-frame metres; None where there is no depth (a video, a webcam):
+    the skeleton is then MediaPipe's world landmarks (``world_skeleton``) and a frame needs only
+    ``color``. lift: how depths are read (LiftConfig).
     min_detection_confidence, min_tracking_confidence: MediaPipe Pose's own, in [0, 1].
     Raises ImportError naming the extra when MediaPipe is not installed.
     """
 
-    def __init__(self, depth_to_world: DepthToWorld, *, lift: LiftConfig = LiftConfig(),
+    def __init__(self, depth_to_world: Optional[DepthToWorld], *, lift: LiftConfig = LiftConfig(),
                  min_detection_confidence: float = 0.5, min_tracking_confidence: float = 0.5) -> None:
-        if not callable(depth_to_world):
-            raise ValueError(f"depth_to_world: expected a callable (x_px, y_px, depth_m) -> (3,), got {depth_to_world!r}")
+        if depth_to_world is not None and not callable(depth_to_world):
+            raise ValueError(f"depth_to_world: expected a callable (x_px, y_px, depth_m) -> (3,) or None, "
+                             f"got {depth_to_world!r}")
         for name, value in (("min_detection_confidence", min_detection_confidence),
                             ("min_tracking_confidence", min_tracking_confidence)):
             if not 0.0 <= value <= 1.0:
@@ -193,17 +230,21 @@ class MediaPipeSkeletonSource:
     def profile(self) -> _core.SkeletonProfile:
         return _core.profile(PROFILE_NAME)
 
-    def landmarks(self, color: np.ndarray) -> Optional[tuple]:
-        """MediaPipe's landmarks in an (H, W, 3) uint8 RGB image: (pixels (33, 2), visibility
-        (33,)), or None when it finds nobody."""
+    def _process(self, color: np.ndarray):
         if color.ndim != 3 or color.shape[2] != 3 or color.dtype != np.uint8:
             raise ValueError(f"color: expected an (H, W, 3) uint8 RGB image, got {color.dtype} {color.shape}")
         try:
-            found = self._pose.process(np.ascontiguousarray(color)).pose_landmarks
+            found = self._pose.process(np.ascontiguousarray(color))
         except BaseException:
             self._set_up_notes.release(failed=True)
             raise
         self._set_up_notes.release()  # the first image is through: the set-up has said all it says
+        return found
+
+    def landmarks(self, color: np.ndarray) -> Optional[tuple]:
+        """MediaPipe's landmarks in an (H, W, 3) uint8 RGB image: (pixels (33, 2), visibility
+        (33,)), or None when it finds nobody."""
+        found = self._process(color).pose_landmarks
         if found is None:
             return None
         height, width = color.shape[:2]
@@ -211,12 +252,24 @@ class MediaPipeSkeletonSource:
         pixels = np.array([(p.x * width, p.y * height) for p in points])
         return pixels, np.array([p.visibility for p in points])
 
-    def skeletons_for(self, frame: _core.Frame, timeout_s: float) -> List[_core.Skeleton]:
+    def world_landmarks(self, color: np.ndarray) -> Optional[tuple]:
+        """MediaPipe's world landmarks in an (H, W, 3) uint8 RGB image: (metres (33, 3) in its
+        frame, see ``world_skeleton``; visibility (33,)), or None when it finds nobody."""
+        found = self._process(color).pose_world_landmarks
+        if found is None:
+            return None
+        points = found.landmark
+        return np.array([(p.x, p.y, p.z) for p in points]), np.array([p.visibility for p in points])
+
+    def skeletons_for(self, frame, timeout_s: float) -> List[_core.Skeleton]:
         """The person in this frame (empty: nobody found, or the frame has no colour image).
         ``timeout_s`` is the interface's; MediaPipe runs to the end of each image."""
         color = frame.color
         if color is None:
             return []
+        if self._depth_to_world is None:
+            found = self.world_landmarks(color)
+            return [] if found is None else [world_skeleton(*found)]
         found = self.landmarks(color)
         if found is None:
             return []
