@@ -54,7 +54,7 @@ nav:
       - Self-collision: guide/collision.md
       - The depth check: guide/depth.md
       - Capture: guide/capture.md
-      - Live with any OpenNI2 camera: guide/live.md
+      - Live with any OpenNI2 camera, a video or a webcam: guide/live.md
       - Many people: guide/multi.md
       - Viewing: guide/view.md
       - C++ embedding and the performer file: guide/cpp.md

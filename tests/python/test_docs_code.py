@@ -1,7 +1,7 @@
 """Every ```python and ```sh block of the README and of the documentation site (docs/**/*.md)
 runs, as a user would paste it, so a renamed argument or command breaks the build and not the
 user. Each block runs in a folder of its own holding the files its text names as a user's own
-(`my_recording.csv`, `recordings/`, `skeletons.txt`, `take.oni`), made from the shared
+(`my_recording.csv`, `recordings/`, `skeletons.txt`, `take.oni`, `my_video.avi`), made from the shared
 recordings and the project's OpenNI2 test device, with the package's commands first on PATH and
 $KINFILTER_DATA naming the recordings. Where a device is needed, OpenNI2 and NiTE2 are the test
 driver and the NiTE2 stand-in of tests/drivers, found on the loader's path as a user's own
@@ -18,6 +18,7 @@ from pathlib import Path
 
 import pytest
 
+import astronaut_video
 from conftest import REPO, keraal_kinect_path, recording_path
 
 PAGES = [REPO / "README.md", *sorted((REPO / "docs").rglob("*.md"))]
@@ -60,7 +61,8 @@ def test_every_block_is_run_here_elsewhere_or_fenced_as_not_run():
 @pytest.fixture(scope="session")
 def user_files(tmp_path_factory, openni2_sandbox):
     """The files the pages name as a user's own, made once: an Azure Kinect CSV, a folder of the
-    three KERAAL Kinect trials, a KERAAL skeleton file, and a take recorded from the test device."""
+    three KERAAL Kinect trials, a KERAAL skeleton file, a take recorded from the test device, and
+    a video of the same photograph (astronaut_video)."""
     folder = tmp_path_factory.mktemp("user_files")
     shutil.copy(recording_path("azure_kinect/azure_positions.csv"), folder / "my_recording.csv")
     (folder / "recordings").mkdir()
@@ -79,6 +81,7 @@ def user_files(tmp_path_factory, openni2_sandbox):
                            f"capture.record({camera!r}, {str(folder / 'take.oni')!r}, 30)"],
                           capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
+    astronaut_video.write_video(folder / "my_video.avi", 30)
     return folder
 
 
@@ -99,7 +102,7 @@ def block_env(openni2_sandbox):
 @pytest.mark.parametrize("page, line, language, text", RUNNABLE,
                          ids=[f"{page}:{line}" for page, line, _, _ in RUNNABLE])
 def test_the_block_runs(page, line, language, text, user_files, block_env, tmp_path):
-    for name in ("my_recording.csv", "skeletons.txt", "take.oni"):
+    for name in ("my_recording.csv", "skeletons.txt", "take.oni", "my_video.avi"):
         shutil.copy(user_files / name, tmp_path / name)
     shutil.copytree(user_files / "recordings", tmp_path / "recordings")
     command = [sys.executable, "-c", text] if language == "python" else ["bash", "-euo", "pipefail", "-c", text]
