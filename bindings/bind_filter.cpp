@@ -88,8 +88,8 @@ py::dict kinfilter_bindings::trajectory_arrays(const Trajectory& traj, py::ssize
     std::memcpy(out_flags.mutable_data(), traj.flags.data(), sizeof(std::uint16_t) * count * joints);
     std::memcpy(out_t.mutable_data(), traj.timestamps_s.data(), sizeof(double) * count);
   }
-  return py::dict(py::arg("positions") = out_positions, py::arg("joint_angles") = out_angles,
-                  py::arg("flags") = out_flags, py::arg("timestamps") = out_t,
+  return py::dict(py::arg("positions_m") = out_positions, py::arg("joint_angles_rad") = out_angles,
+                  py::arg("flags") = out_flags, py::arg("timestamps_s") = out_t,
                   py::arg("trunk_references") = traj.trunk_references);
 }
 
@@ -125,7 +125,7 @@ void bind_filter(py::module_& m) {
   py::class_<Pose>(m, "Pose", "One output pose of the C++ core.")
       .def_readonly("t_s", &Pose::t_s)
       .def_property_readonly(
-          "positions",
+          "positions_m",
           [](const Pose& p) {
             return owned_array(p.positions.data(), {p.positions.rows(), Eigen::Index{3}});
           },

@@ -48,14 +48,14 @@ def main() -> None:
             recording = kinfilter.read(source)
             read_done = time.perf_counter()
             trajectory = kinfilter.Filter(recording.profile).filter_sequence(
-                recording.positions, recording.confidence, recording.timestamps)
+                recording.positions_m, recording.confidence, recording.timestamps_s)
             filter_done = time.perf_counter()
             kinfilter.write(target, trajectory, recording.profile)
             write_done = time.perf_counter()
             for stage, seconds in (("read", read_done - start), ("filter", filter_done - read_done),
                                    ("write", write_done - filter_done), ("total", write_done - start)):
                 best[stage] = min(best[stage], seconds)
-        frames = len(recording.timestamps)
+        frames = len(recording.timestamps_s)
         size_mb = target.stat().st_size / 1e6
     print(f"{frames} Kinect v2 frames ({frames / 30 / 3600:.2f} h at 30 Hz), {args.format} output of "
           f"{size_mb:.0f} MB, one core, best of {args.repeats}:")

@@ -19,7 +19,7 @@ TRIALS = ("CTK", "ELK", "RTK")
 
 
 def load(trial: str) -> np.ndarray:
-    return kinfilter.read(datasets.keraal("Kinect", trial)).positions
+    return kinfilter.read(datasets.keraal("Kinect", trial)).positions_m
 
 
 def best_seconds(f: kinfilter.Filter, positions: np.ndarray, repeats: int) -> float:

@@ -28,7 +28,7 @@ BUDGET_PERCENT = 1.0
 
 def six_people() -> np.ndarray:
     """(T, 6, 25, 3): person p is KERAAL CTK, ELK or RTK (p mod 3), p metres to the side."""
-    trials = [kinfilter.read(datasets.keraal("Kinect", t)).positions for t in ("CTK", "ELK", "RTK")]
+    trials = [kinfilter.read(datasets.keraal("Kinect", t)).positions_m for t in ("CTK", "ELK", "RTK")]
     frames = min(len(t) for t in trials)
     return np.stack([trials[p % 3][:frames] + np.array([1.0 * p, 0.0, 0.0]) for p in range(PEOPLE)], axis=1)
 

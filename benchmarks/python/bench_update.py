@@ -43,7 +43,7 @@ def main() -> None:
     learn_on = {}
     for trial in TRIALS:
         recording = kinfilter.read(datasets.keraal("Kinect", trial))
-        positions, confidence = recording.positions, recording.confidence
+        positions, confidence = recording.positions_m, recording.confidence
         on = best_update_us(True, positions, confidence, args.streams)
         off = best_update_us(False, positions, confidence, args.streams)
         print(f"{trial:6s} {len(positions):6d} {on:14.1f} {off:15.1f} {on - off:13.1f}")

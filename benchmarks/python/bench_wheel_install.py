@@ -26,9 +26,9 @@ FIRST_POSE = """
 import sys, kinfilter
 recording = kinfilter.read(sys.argv[1])
 f = kinfilter.Filter(recording.profile)
-for i, t_s in enumerate(recording.timestamps):
+for i, t_s in enumerate(recording.timestamps_s):
     confidence = None if recording.confidence is None else recording.confidence[i]
-    pose = f.update(recording.positions[i], confidence, t_s=float(t_s))
+    pose = f.update(recording.positions_m[i], confidence, t_s=float(t_s))
     if pose is not None:
         print(i + 1)
         break

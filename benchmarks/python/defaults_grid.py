@@ -43,7 +43,7 @@ def main(folder: Path) -> None:
     per_trial, length_errors = {}, {}
     for kinect, vicon in paired_trials(folder):
         tracker, targets = read(kinect, format="keraal_kinect"), read(vicon, format="keraal_vicon")
-        streams = {"raw": Stream(tracker.positions, None, "the tracker's own joints")}
+        streams = {"raw": Stream(tracker.positions_m, None, "the tracker's own joints")}
         for name, overrides in grid.items():
             streams[name] = kinfilter_stream(tracker, True, None, overrides)
         metrics = experiment1.run(tracker, targets, streams).metrics

@@ -46,8 +46,8 @@ def _recordings():
 
     kinect = kinfilter.read(datasets.keraal("Kinect", "CTK"))
     azure = kinfilter.read(datasets.path("azure_kinect/azure_positions.csv"))
-    return [("kinect_v2", kinect.positions, np.ones(kinect.positions.shape[:2])),
-            ("azure_kinect", azure.positions, azure.confidence)]
+    return [("kinect_v2", kinect.positions_m, np.ones(kinect.positions_m.shape[:2])),
+            ("azure_kinect", azure.positions_m, azure.confidence)]
 
 
 def _spoil(rng, profile, positions, confidence):
@@ -182,10 +182,10 @@ def _stream(count, rng, recordings):
             _expect_error(count, lambda: f.filter_sequence(p * 1000.0, c, t), "frame 0: positions: ")
         traj = f.filter_sequence(_as_given(rng, p), _as_given(rng, c), t)
         count["frames"] += length
-        lengths = traj.bone_lengths if rate == 0.0 else None
-        _check_poses(count, traj.positions, traj.joint_angles, lengths, f._core.model, profile, f.config)
+        lengths = traj.bone_lengths_m if rate == 0.0 else None
+        _check_poses(count, traj.positions_m, traj.joint_angles_rad, lengths, f._core.model, profile, f.config)
         # A gap beyond max_gap_s is not filled: at most max_gap_s of output ticks per frame.
-        if rate and len(traj.timestamps) > length * (f.config.max_gap_s * rate + 1) + 1:
+        if rate and len(traj.timestamps_s) > length * (f.config.max_gap_s * rate + 1) + 1:
             count["too_many_poses"] += 1
         return
     # Streaming, with fixed lengths (so each pose's bones are known) and a twin that never sees the
@@ -204,7 +204,7 @@ def _stream(count, rng, recordings):
             count["good_refused"] += 1
             return
         b = twin.update(frame, conf, t[k])
-        if (a is None) != (b is None) or (a is not None and not np.array_equal(a.positions, b.positions)):
+        if (a is None) != (b is None) or (a is not None and not np.array_equal(a.positions_m, b.positions_m)):
             count["state_changed"] += 1
             return
         if a is not None:
@@ -212,8 +212,8 @@ def _stream(count, rng, recordings):
         t_previous = t[k]
         count["frames"] += 1
     tail = f.flush()
-    positions_out = np.array([x.positions for x in out] + list(tail.positions)).reshape(-1, profile.joint_count, 3)
-    angles_out = np.array([x.joint_angles for x in out] + list(tail.joint_angles)).reshape(
+    positions_out = np.array([x.positions_m for x in out] + list(tail.positions_m)).reshape(-1, profile.joint_count, 3)
+    angles_out = np.array([x.joint_angles_rad for x in out] + list(tail.joint_angles_rad)).reshape(
         len(positions_out), -1)
     lengths = np.tile(np.array(f._core.model.bone_lengths_m), (len(positions_out), 1))
     _check_poses(count, positions_out, angles_out, lengths, f._core.model, profile, f.config)

@@ -30,7 +30,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=1_000_000)
     args = parser.parse_args()
-    positions = kinfilter.read(datasets.keraal("Kinect", "CTK")).positions
+    positions = kinfilter.read(datasets.keraal("Kinect", "CTK")).positions_m
     # A joint the tracker lost: every 97th frame has a NaN hand.
     spoiled = positions.copy()
     spoiled[::97, 7, 1] = np.nan
@@ -41,7 +41,7 @@ def main() -> None:
     non_finite = 0
     for k in range(args.frames):
         pose = f.update(spoiled[k % len(spoiled)], t_s=k / 30.0)
-        if pose is not None and not np.isfinite(pose.positions).all():
+        if pose is not None and not np.isfinite(pose.positions_m).all():
             non_finite += 1
         if k + 1 == min(100_000, args.frames):
             print(f"RSS after {k + 1} frames: {rss_mib():.1f} MiB")

@@ -957,7 +957,7 @@ class Pose:
         (A,) radians, named by joint_angle_names().
         """
     @property
-    def positions(self) -> numpy.typing.NDArray[numpy.float64]:
+    def positions_m(self) -> numpy.typing.NDArray[numpy.float64]:
         """
         (J, 3) metres.
         """

@@ -59,9 +59,9 @@ def _timers(recording, streams) -> Dict[str, Callable[[], tuple]]:
     from kinfilter.learner import LimbLearner
 
     profile = _core.profile(recording.profile)
-    p = np.ascontiguousarray(recording.positions)
+    p = np.ascontiguousarray(recording.positions_m)
     c = np.ascontiguousarray(recording.confidence)
-    t = np.ascontiguousarray(recording.timestamps)
+    t = np.ascontiguousarray(recording.timestamps_s)
     timers = {}
     for name, (learn, placement, overrides) in kinfilter_variants().items():
         config = Config(**overrides, **({} if placement is None else {"placement": placement}))
@@ -137,7 +137,7 @@ def bench_recording(path: Path, repeats: int = REPEATS, progress: Callable[[str]
             frame_ns, learning_ns = run()
             samples[name].extend(frame_ns)
             learner_ns[name].append(learning_ns)
-    frames = len(recording.timestamps)
+    frames = len(recording.timestamps_s)
     out_streams = {}
     for name in timers:
         frame_us = np.asarray(samples[name]) / 1e3

@@ -55,7 +55,7 @@ def _filter_file(job: _Job) -> Tuple[str, str, str]:
             targets = {body: body_path(job.target, body) for body in trajectories}
         else:
             trajectories = {None: kinfilter.Filter(profile, config).filter_sequence(
-                first.positions, first.confidence, first.timestamps)}
+                first.positions_m, first.confidence, first.timestamps_s)}
             targets = {None: job.target}
     except (ValueError, KeyError, OSError, ImportError, RuntimeError) as error:  # RuntimeError: the C++ core's
         return "error", _naming(job.source, error), ""
@@ -70,7 +70,7 @@ def _filter_file(job: _Job) -> Tuple[str, str, str]:
                 target = target.with_suffix(".rrd")
                 log_recording(dataclasses.replace(recordings[body], profile=profile), trajectory,
                               f"kinfilter filter {job.source.name}", save=target)
-            done.append(f"{job.source} -> {targets[body]} ({len(trajectory.timestamps)} frames, {profile})")
+            done.append(f"{job.source} -> {targets[body]} ({len(trajectory.timestamps_s)} frames, {profile})")
     except (ValueError, KeyError, OSError, ImportError, RuntimeError) as error:  # writing: the output is at fault
         return "error", _naming(target, error), ""
     return "ok", "; ".join(done), first.note

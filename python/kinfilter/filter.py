@@ -8,6 +8,7 @@ from typing import Mapping, Optional, Sequence, Union
 import numpy as np
 
 from kinfilter import _core
+from kinfilter._renamed import renamed
 from kinfilter.anthropometry import HeightEstimate
 from kinfilter.config import Config
 from kinfilter.learner import LearnedSequence, LimbLearner
@@ -25,40 +26,48 @@ def time_span(timestamps: np.ndarray) -> str:
 class Pose:
     """One filtered pose.
 
-    positions: (J, 3) metres, the input's joint layout.
-    joint_angles: (A,) radians, named by ``Filter.joint_angle_names``.
+    positions_m: (J, 3) metres, the input's joint layout.
+    joint_angles_rad: (A,) radians, named by ``Filter.joint_angle_names``.
     flags: (J,) ``kinfilter.JointFlag`` bits saying what happened to each joint.
     t_s: the pose's time in seconds (the input frame's, behind the newest by the spline delay).
     """
 
-    positions: np.ndarray
-    joint_angles: np.ndarray
+    positions_m: np.ndarray
+    joint_angles_rad: np.ndarray
     flags: np.ndarray
     t_s: float
 
+    positions = renamed("positions", "positions_m")
+    joint_angles = renamed("joint_angles", "joint_angles_rad")
+
     def __repr__(self) -> str:  # a summary: the arrays' numbers would fill the screen
-        return f"Pose(t_s={self.t_s:.3f}, {len(self.positions)} joints)"
+        return f"Pose(t_s={self.t_s:.3f}, {len(self.positions_m)} joints)"
 
 
 @dataclasses.dataclass(frozen=True, repr=False)
 class Trajectory:
-    """A filtered sequence: positions (T, J, 3) m, joint_angles (T, A) rad, flags (T, J),
-    timestamps (T,) s. At the input rate there is one pose per input frame, at its timestamp.
+    """A filtered sequence: positions_m (T, J, 3) m, joint_angles_rad (T, A) rad, flags (T, J),
+    timestamps_s (T,) s. At the input rate there is one pose per input frame, at its timestamp.
 
-    From ``filter_sequence`` also: ``bone_lengths`` (T_in, 8) m, the model's length of each bone
+    From ``filter_sequence`` also: ``bone_lengths_m`` (T_in, 8) m, the model's length of each bone
     (``Filter.bone_names``) at each *input* frame, and ``learning``, the learner's pass (None
     with ``learn=False``). ``flush`` leaves both None."""
 
-    positions: np.ndarray
-    joint_angles: np.ndarray
+    positions_m: np.ndarray
+    joint_angles_rad: np.ndarray
     flags: np.ndarray
-    timestamps: np.ndarray
-    bone_lengths: Optional[np.ndarray] = None
+    timestamps_s: np.ndarray
+    bone_lengths_m: Optional[np.ndarray] = None
     learning: Optional[LearnedSequence] = None
 
+    positions = renamed("positions", "positions_m")
+    joint_angles = renamed("joint_angles", "joint_angles_rad")
+    timestamps = renamed("timestamps", "timestamps_s")
+    bone_lengths = renamed("bone_lengths", "bone_lengths_m")
+
     def __repr__(self) -> str:
-        return (f"Trajectory({len(self.timestamps)} poses x {self.positions.shape[1]} joints, "
-                f"{time_span(self.timestamps)})")
+        return (f"Trajectory({len(self.timestamps_s)} poses x {self.positions_m.shape[1]} joints, "
+                f"{time_span(self.timestamps_s)})")
 
 
 def _real_array(value, name: str) -> np.ndarray:
@@ -168,7 +177,7 @@ class Filter:
         return tuple(self.profile.joint_names)
 
     @property
-    def bone_lengths(self) -> dict:
+    def bone_lengths_m(self) -> dict:
         """The model's current bone lengths in metres, by bone name: after ``flush`` or
         ``filter_sequence``, those the stream ended with."""
         return dict(zip(BONE_NAMES, self._core.model.bone_lengths_m))
@@ -180,6 +189,8 @@ class Filter:
         ``flush`` or ``filter_sequence``, those the stream ended with. A performer file keeps them
         (``kinfilter.save_performer``)."""
         return self._ended_trunk if self._ended else self._core.trunk_references
+
+    bone_lengths = renamed("bone_lengths", "bone_lengths_m")
 
     @property
     def height(self) -> Optional[HeightEstimate]:
@@ -263,7 +274,7 @@ class Filter:
             self._core.set_bone_lengths(learner.bone_lengths_m.tolist())
             self._core_lengths = None
         self._ended = True
-        return Trajectory(out["positions"], out["joint_angles"], out["flags"], out["timestamps"],
+        return Trajectory(out["positions_m"], out["joint_angles_rad"], out["flags"], out["timestamps_s"],
                           lengths, learning)
 
     def reset(self) -> None:
@@ -315,12 +326,12 @@ def _bone_array(bone_lengths) -> list:
 
 
 def _pose(p) -> Pose:
-    return Pose(p.positions, p.joint_angles_rad, p.flags, p.t_s)  # arrays the binding made for us
+    return Pose(p.positions_m, p.joint_angles_rad, p.flags, p.t_s)  # arrays the binding made for us
 
 
 def _trajectory_from_poses(poses, joints: int) -> Trajectory:
     return Trajectory(
-        np.array([p.positions for p in poses]).reshape(len(poses), joints, 3),
+        np.array([p.positions_m for p in poses]).reshape(len(poses), joints, 3),
         np.array([p.joint_angles_rad for p in poses]).reshape(len(poses), len(JOINT_ANGLE_NAMES)),
         np.array([p.flags for p in poses], np.uint16).reshape(len(poses), joints),
         np.array([p.t_s for p in poses], np.float64),

@@ -70,7 +70,7 @@ class _Outputs:
         self.profile = profile
         self.out = out
         self.poses: Dict[int, List[Pose]] = {}
-        self.bone_lengths: Dict[int, List[List[float]]] = {}
+        self.bone_lengths_m: Dict[int, List[List[float]]] = {}
         # The recent frames' numbers by time: a filtered pose is drawn at its input frame's.
         self.frame_at: "collections.OrderedDict[float, int]" = collections.OrderedDict()
         self.layout = None
@@ -88,10 +88,10 @@ class _Outputs:
     def add(self, frame_number: int, frame, skeletons, poses: Dict[int, List[Pose]], multi: MultiFilter) -> None:
         for body_id, released in poses.items():
             self.poses.setdefault(body_id, []).extend(released)
-        # The model's bones at each input frame, as Trajectory.bone_lengths (NPZ and JSON store them).
+        # The model's bones at each input frame, as Trajectory.bone_lengths_m (NPZ and JSON store them).
         for s in skeletons:
-            lengths = multi.filter(s.user_id).bone_lengths
-            self.bone_lengths.setdefault(s.user_id, []).append([lengths[b] for b in BONE_NAMES])
+            lengths = multi.filter(s.user_id).bone_lengths_m
+            self.bone_lengths_m.setdefault(s.user_id, []).append([lengths[b] for b in BONE_NAMES])
         if self.layout is None:
             return
         self.frame_at[frame.t_s] = frame_number
@@ -104,8 +104,8 @@ class _Outputs:
             self.layout.log_frame("raw", frame_number, frame.t_s, first.positions_m, confidence=first.confidence)
         if poses:
             pose = poses[min(poses)][-1]
-            self.layout.log_frame("filtered", self.frame_at.get(pose.t_s, frame_number), pose.t_s, pose.positions, flags=pose.flags,
-                                  joint_angles=pose.joint_angles)
+            self.layout.log_frame("filtered", self.frame_at.get(pose.t_s, frame_number), pose.t_s, pose.positions_m, flags=pose.flags,
+                                  joint_angles=pose.joint_angles_rad)
 
     def finish(self, held: Dict[int, Trajectory]) -> List[Path]:
         """Adds the poses the filters held back and writes the output file(s); their paths."""
@@ -118,13 +118,13 @@ class _Outputs:
         for body_id in sorted(set(self.poses) | set(held)):
             rest = held.get(body_id)
             poses = self.poses.get(body_id, []) + ([] if rest is None else [
-                Pose(*fields) for fields in zip(rest.positions, rest.joint_angles, rest.flags, rest.timestamps)])
-            lengths = self.bone_lengths.get(body_id, [])
+                Pose(*fields) for fields in zip(rest.positions_m, rest.joint_angles_rad, rest.flags, rest.timestamps_s)])
+            lengths = self.bone_lengths_m.get(body_id, [])
             if poses:
                 # At the input rate one pose comes of each input frame, a retired body's held-back
                 # ones included (MultiFilter flushes them), so the lengths line up with them.
                 trajectories[body_id] = Trajectory(
-                    np.array([p.positions for p in poses]), np.array([p.joint_angles for p in poses]),
+                    np.array([p.positions_m for p in poses]), np.array([p.joint_angles_rad for p in poses]),
                     np.array([p.flags for p in poses], np.uint16), np.array([p.t_s for p in poses], np.float64),
                     np.array(lengths) if len(lengths) == len(poses) else None)
         if self.out is None or not trajectories:
@@ -220,7 +220,7 @@ def run(uri: str = "", *, video: Optional[Path] = None, camera: Optional[int] = 
                     on_status(status)
         session.stop()  # the counts are final from here
         held = multi.flush()
-        status.poses += sum(len(t.timestamps) for t in held.values())
+        status.poses += sum(len(t.timestamps_s) for t in held.values())
         _close_period(status, totals, period_frames, time.perf_counter() - period_start, session,
                       time.perf_counter() - started)
         written = outputs.finish(held)

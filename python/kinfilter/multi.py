@@ -138,12 +138,12 @@ def interleave(recordings: Mapping[int, Recording]) -> Tuple[List[List[tuple]], 
     ``(frames, timestamps)`` as :meth:`MultiFilter.filter_sequence` takes them, the timestamps
     any body has, ascending, and at each the ``(body_id, positions, confidence)`` of the bodies
     seen then, in id order."""
-    timestamps = np.unique(np.concatenate([r.timestamps for r in recordings.values()]))
+    timestamps = np.unique(np.concatenate([r.timestamps_s for r in recordings.values()]))
     frames: List[List[tuple]] = [[] for _ in timestamps]
     for body_id in sorted(recordings):
         r = recordings[body_id]
-        for k, row in enumerate(np.searchsorted(timestamps, r.timestamps)):
-            frames[row].append((body_id, r.positions[k], r.confidence[k]))
+        for k, row in enumerate(np.searchsorted(timestamps, r.timestamps_s)):
+            frames[row].append((body_id, r.positions_m[k], r.confidence[k]))
     return frames, timestamps
 
 
@@ -181,8 +181,8 @@ def _add(out: Dict[int, List[Pose]], body_id: int, poses: List[Pose]) -> None:
 
 
 def _poses(trajectory: Trajectory) -> List[Pose]:
-    return [Pose(trajectory.positions[k], trajectory.joint_angles[k], trajectory.flags[k],
-                 float(trajectory.timestamps[k])) for k in range(len(trajectory.timestamps))]
+    return [Pose(trajectory.positions_m[k], trajectory.joint_angles_rad[k], trajectory.flags[k],
+                 float(trajectory.timestamps_s[k])) for k in range(len(trajectory.timestamps_s))]
 
 
 def _joined(parts: List[Trajectory]) -> Trajectory:
@@ -190,7 +190,7 @@ def _joined(parts: List[Trajectory]) -> Trajectory:
     if len(parts) == 1:
         return dataclasses.replace(parts[0], learning=None)
     return Trajectory(*(np.concatenate([getattr(p, field) for p in parts])
-                        for field in ("positions", "joint_angles", "flags", "timestamps", "bone_lengths")))
+                        for field in ("positions_m", "joint_angles_rad", "flags", "timestamps_s", "bone_lengths_m")))
 
 
 __all__ = ["MultiFilter", "interleave"]

@@ -36,7 +36,7 @@ def save_performer(path: Union[str, Path], filter: Filter) -> Path:
         "",
         "# the learned bone lengths [m]",
         "[bone_lengths_m]",
-        *(f"{name} = {_toml_value(float(length))}" for name, length in filter.bone_lengths.items()),
+        *(f"{name} = {_toml_value(float(length))}" for name, length in filter.bone_lengths_m.items()),
         "",
         *_trunk_lines(filter.trunk_references),
         filter.config.to_toml(table="config", knobs="core"),
@@ -90,6 +90,6 @@ def calibrate(recording: Union[str, Path], out: Union[str, Path], profile: Optio
     except ValueError as error:  # its message is about the joints; say whose
         raise ValueError(f"{str(recording)!r}: {error}") from None
     learned = Filter(profile, config)
-    learned.filter_sequence(data.positions, data.confidence, data.timestamps)
+    learned.filter_sequence(data.positions_m, data.confidence, data.timestamps_s)
     save_performer(out, learned)
     return learned

@@ -260,11 +260,11 @@ def view_recording(path, *, filtered: bool = False, shapes: bool = False, save: 
         if body_id is not None:
             save = body_path(save, body_id)
     f = Filter(recording.profile, config) if filtered else None
-    trajectory = None if f is None else f.filter_sequence(recording.positions, recording.confidence,
-                                                           recording.timestamps)
+    trajectory = None if f is None else f.filter_sequence(recording.positions_m, recording.confidence,
+                                                           recording.timestamps_s)
     collision = None
     if shapes:
-        model = _core.BodyModel.from_lengths(trajectory.bone_lengths[0].tolist())
+        model = _core.BodyModel.from_lengths(trajectory.bone_lengths_m[0].tolist())
         collision = _core.SelfCollision(_core.profile(recording.profile), model, f.config.core().collision)
     return log_recording(recording, trajectory, f"kinfilter view {body_label(Path(path).name, body_id)}", save=save,
                          collision=collision)
@@ -285,12 +285,12 @@ def log_recording(recording, trajectory=None, name: str = "kinfilter", *, save: 
     else:
         stream.spawn(default_blueprint=blueprint(trajectory is not None))
     layout = Layout(stream, profile)
-    layout.log_sequence("raw", recording.positions, recording.timestamps, confidence=recording.confidence)
+    layout.log_sequence("raw", recording.positions_m, recording.timestamps_s, confidence=recording.confidence)
     if trajectory is not None:
-        layout.log_sequence("filtered", trajectory.positions, trajectory.timestamps, flags=trajectory.flags,
-                            joint_angles=trajectory.joint_angles)
+        layout.log_sequence("filtered", trajectory.positions_m, trajectory.timestamps_s, flags=trajectory.flags,
+                            joint_angles=trajectory.joint_angles_rad)
         if collision is not None:
-            layout.log_shapes(collision, trajectory.positions, trajectory.bone_lengths, trajectory.timestamps)
+            layout.log_shapes(collision, trajectory.positions_m, trajectory.bone_lengths_m, trajectory.timestamps_s)
     stream.flush()
     stream.disconnect()
     return save

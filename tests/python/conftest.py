@@ -39,7 +39,7 @@ def standing_kinect_v2() -> np.ndarray:
     (kinfilter/evaluation/standing_kinect_v2.csv), metres, in the profile's joint order."""
     from kinfilter.evaluation import simulate
 
-    return simulate.standing_pose().positions[0]
+    return simulate.standing_pose().positions_m[0]
 
 
 def keraal_kinect_path(trial: str) -> Path:
@@ -59,7 +59,7 @@ def keraal_positions(request) -> np.ndarray:
     """(T, 25, 3) Kinect v2 joint positions in metres from one KERAAL trial."""
     import kinfilter
 
-    return kinfilter.read(keraal_kinect_path(request.param)).positions
+    return kinfilter.read(keraal_kinect_path(request.param)).positions_m
 
 
 @pytest.fixture(scope="session")
@@ -69,7 +69,7 @@ def azure_recording():
     import kinfilter
 
     azure = kinfilter.read(recording_path("azure_kinect/azure_positions.csv"))
-    return azure.positions, azure.confidence, azure.timestamps
+    return azure.positions_m, azure.confidence, azure.timestamps_s
 
 
 @pytest.fixture(scope="session")
@@ -78,7 +78,7 @@ def azure_filtered():
     import kinfilter
 
     azure = kinfilter.read(recording_path("azure_kinect/azure_positions.csv"))
-    trajectory = kinfilter.Filter(azure.profile).filter_sequence(azure.positions, azure.confidence, azure.timestamps)
+    trajectory = kinfilter.Filter(azure.profile).filter_sequence(azure.positions_m, azure.confidence, azure.timestamps_s)
     return azure, trajectory
 
 

@@ -46,7 +46,7 @@ class Spoil:
         """(positions (T, J, 3) m, confidence (T, J), timestamps (T,) s)."""
         recording = kinfilter.read(datasets.path(self.source))
         stretch = slice(self.first_frame, self.first_frame + self.frames)
-        positions, confidence = recording.positions[stretch].copy(), recording.confidence[stretch].copy()
+        positions, confidence = recording.positions_m[stretch].copy(), recording.confidence[stretch].copy()
         for (k, joint), offset in self.moved.items():
             positions[k, joint] += offset
         for (k, joint, axis), value in self.values.items():
@@ -119,8 +119,8 @@ def _azure_offline_processor_document() -> str:
 
     recording = kinfilter.read(datasets.path(AZURE_CSV))
     names = list(_core.profile("azure_kinect").joint_names)
-    positions_mm = np.round(recording.positions * 1000.0, 6)
-    t_us = np.round((recording.timestamps - recording.timestamps[0]) * 1e6).astype(int)
+    positions_mm = np.round(recording.positions_m * 1000.0, 6)
+    t_us = np.round((recording.timestamps_s - recording.timestamps_s[0]) * 1e6).astype(int)
     frames = []
     for k in range(TWO_BODIES_FRAMES):
         bodies = [{"body_id": 1, "joint_positions": positions_mm[k].tolist()}]

@@ -33,7 +33,7 @@ def _read(path, name):
 def test_every_sample_reads(samples):
     assert sorted(samples) == sorted(FORMAT_NAMES)
     for name, path in samples.items():
-        assert len(_read(path, name).timestamps) > 0, name
+        assert len(_read(path, name).timestamps_s) > 0, name
 
 
 @pytest.mark.parametrize("name", FORMAT_NAMES)
@@ -128,7 +128,7 @@ def test_a_nan_coordinate_is_a_missing_joint_not_an_error(tmp_path):
     path = tmp_path / "missing.txt"
     path.write_text("\n".join(lines) + "\n")
     rec = kinfilter.read(path)
-    assert np.isnan(rec.positions[5, 0, 0]) and np.isfinite(rec.positions[4:7, 1:]).all()
+    assert np.isnan(rec.positions_m[5, 0, 0]) and np.isfinite(rec.positions_m[4:7, 1:]).all()
 
 
 def test_azure_kinect_csv_names_the_frame_of_a_bad_level_and_a_clock_that_goes_back(tmp_path):

@@ -77,7 +77,7 @@ def test_bench_json_follows_the_schema(document):
 def test_opensim_arm_keeps_its_bones_its_elbow_range_and_follows_the_tracker():
     recording = kinfilter.read(keraal_kinect_path("CTK"))
     positions, frame_ns = opensim_arm.ArmIK(recording).run()
-    assert len(frame_ns) == len(recording.timestamps) and min(frame_ns) > 0
+    assert len(frame_ns) == len(recording.timestamps_s) and min(frame_ns) > 0
     names = list(recording.joint_names)
     shoulder, elbow, wrist = (positions[:, names.index(j)] for j in opensim_arm.ARM)
     for a, b in ((shoulder, elbow), (elbow, wrist)):
@@ -89,12 +89,12 @@ def test_opensim_arm_keeps_its_bones_its_elbow_range_and_follows_the_tracker():
                                 / np.linalg.norm(fore, axis=1), -1, 1))
     # The pin's range, with the solver's tolerance.
     assert flexion.max() <= opensim_arm.ELBOW_FLEXION_RANGE_RAD[1] + 1e-6
-    raw = recording.positions[:, [names.index(j) for j in opensim_arm.ARM]]
+    raw = recording.positions_m[:, [names.index(j) for j in opensim_arm.ARM]]
     gap_m = np.linalg.norm(positions[:, [names.index(j) for j in opensim_arm.ARM]] - raw, axis=2)
     assert gap_m.mean() < 0.05  # a fit, not a copy and not a model lost elsewhere
     assert gap_m.mean() > 1e-4
     others = [i for i, n in enumerate(names) if n not in opensim_arm.ARM]
-    np.testing.assert_array_equal(positions[:, others], recording.positions[:, others])
+    np.testing.assert_array_equal(positions[:, others], recording.positions_m[:, others])
 
 
 def test_bench_table_has_a_row_per_stream(document, capsys):
@@ -119,7 +119,7 @@ def test_bench_times_each_body_of_a_file_of_several_or_the_one_named(tmp_path, c
     entries = json.loads(out.read_text())["recordings"]
     for entry in entries:
         _check(entry, RECORDING_SCHEMA, "recording")
-    frames = {body: len(kinfilter.read(several, body_id=body).timestamps) for body in (1, 2)}
+    frames = {body: len(kinfilter.read(several, body_id=body).timestamps_s) for body in (1, 2)}
     assert [(e["recording"], e["body_id"], e["frames"]) for e in entries] == [
         (several.name, body, frames[body]) for body in (1, 2)]
     assert f"{several.name} body 2 ({frames[2]} frames, azure_kinect; no reference)" in capsys.readouterr().out

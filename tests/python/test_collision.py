@@ -32,11 +32,11 @@ def worst_penetration_m(model, positions: np.ndarray) -> float:
 def worst_learned_penetration_m(profile, config: Config, traj) -> float:
     """The deepest penetration of each pose, measured with the shapes of its own frame's learned
     bone lengths (the learner resizes the model while it learns)."""
-    lengths, frame_model = np.unique(traj.bone_lengths, axis=0, return_inverse=True)
+    lengths, frame_model = np.unique(traj.bone_lengths_m, axis=0, return_inverse=True)
     worst = 0.0
     for i, row in enumerate(lengths):
         model = _core.SelfCollision(profile, _core.BodyModel.from_lengths(list(row)), config.core().collision)
-        worst = max(worst, worst_penetration_m(model, traj.positions[frame_model.ravel() == i]))
+        worst = max(worst, worst_penetration_m(model, traj.positions_m[frame_model.ravel() == i]))
     return worst
 
 
@@ -84,7 +84,7 @@ def test_the_filter_stage_removes_the_penetrations_of_the_raw_recording(keraal_p
     assert raw > 0.02  # hands and forearms inside the thighs as the Kinect reports them
     off = kinfilter.Filter("kinect_v2", config={"collision_enabled": False}, learn=False).filter_sequence(
         keraal_positions)
-    assert worst_penetration_m(model, off.positions) > 0.02
+    assert worst_penetration_m(model, off.positions_m) > 0.02
     on = kinfilter.Filter("kinect_v2").filter_sequence(keraal_positions)
     assert worst_learned_penetration_m(KINECT, Config(), on) <= TOLERANCE_M
     moved = (on.flags & int(_core.JointFlag.collision)) != 0
@@ -103,8 +103,8 @@ def test_every_interpolated_pose_of_the_keraal_recordings_is_free_of_penetration
     """Fixed lengths: a sample between keyframes is solved with the model of the newest frame."""
     config = Config(interpolation=interpolation, output_rate_hz=rate_hz)
     traj = kinfilter.Filter("kinect_v2", config=config, learn=False).filter_sequence(keraal_positions)
-    assert len(traj.positions) > len(keraal_positions)
-    assert worst_penetration_m(collision_model(config), traj.positions) <= TOLERANCE_M
+    assert len(traj.positions_m) > len(keraal_positions)
+    assert worst_penetration_m(collision_model(config), traj.positions_m) <= TOLERANCE_M
 
 
 def test_every_output_pose_of_the_azure_recording_is_free_of_penetration(azure_recording):
@@ -141,9 +141,9 @@ def test_no_output_pose_of_random_frames_interpenetrates(offsets, confidence, he
     traj = kinfilter.Filter("kinect_v2", config=config, learn=False).filter_sequence(
         STANDING + offsets, confidence=confidence
     )
-    assert len(traj.positions) > 0
+    assert len(traj.positions_m) > 0
     model = collision_model(config, height_m)
-    assert worst_penetration_m(model, traj.positions) <= TOLERANCE_M
+    assert worst_penetration_m(model, traj.positions_m) <= TOLERANCE_M
 
 
 def test_a_switch_that_is_not_a_bool_is_a_value_error():
@@ -170,12 +170,12 @@ def test_a_torso_mesh_is_used_by_the_filter_and_its_batch_runs(keraal_positions)
     with pytest.raises(KeyError, match="unknown segment"):
         meshed.set_segment_mesh("tail", vertices, triangles)
     model = meshed.collision
-    before = plain.filter_sequence(keraal_positions)["positions"]
-    after = meshed.filter_sequence(keraal_positions)["positions"]
+    before = plain.filter_sequence(keraal_positions)["positions_m"]
+    after = meshed.filter_sequence(keraal_positions)["positions_m"]
     assert worst_penetration_m(model, before) > 0.02
     assert worst_penetration_m(model, after) <= TOLERANCE_M
-    streamed = [p.positions for frame in keraal_positions for p in meshed.update(frame)]
-    streamed += [p.positions for p in meshed.flush()]
+    streamed = [p.positions_m for frame in keraal_positions for p in meshed.update(frame)]
+    streamed += [p.positions_m for p in meshed.flush()]
     np.testing.assert_allclose(np.array(streamed), after, atol=1e-12)
 
 
@@ -198,7 +198,7 @@ def test_a_shank_driven_through_the_trunk_is_kept_out_of_it():
     traj = kinfilter.Filter("kinect_v2", config=dict(ALGORITHM_1, interpolation="none"), learn=False).filter_sequence(
         np.stack([STANDING, frame]))
     assert model.max_penetration_m(frame) > 0.05
-    assert worst_penetration_m(model, traj.positions) <= TOLERANCE_M
+    assert worst_penetration_m(model, traj.positions_m) <= TOLERANCE_M
     assert traj.flags[1, KINECT.joint_index("AnkleRight")] & int(_core.JointFlag.collision)
 
 
@@ -224,7 +224,7 @@ def test_a_hand_hidden_behind_a_turned_trunk_stays_behind(degrees):
         np.stack([first, hidden]), confidence=confidence)
     trunk_distance = np.linalg.norm(centre)
     assert np.linalg.norm(first[wrist]) > trunk_distance + 0.1  # behind to begin with
-    assert np.linalg.norm(traj.positions[1, wrist]) > trunk_distance
+    assert np.linalg.norm(traj.positions_m[1, wrist]) > trunk_distance
     assert traj.flags[1, wrist] & int(_core.JointFlag.collision)
 
 
@@ -240,7 +240,7 @@ def test_a_torn_pelvis_leaves_the_second_leg_a_valid_pose_nearest_its_target():
     f = kinfilter.Filter("azure_kinect", config, learn=False)
     torn = derived.LEGS_TORN.make()
     out = [f.update(p, c, t) for p, c, t in zip(*torn)]
-    positions = np.array([pose.positions for pose in out if pose is not None] + list(f.flush().positions))
+    positions = np.array([pose.positions_m for pose in out if pose is not None] + list(f.flush().positions_m))
     model = _core.SelfCollision(AZURE, f._core.model, config.core().collision)
     assert len(positions) == len(torn[2])
     assert worst_penetration_m(model, positions) <= TOLERANCE_M
@@ -253,7 +253,7 @@ def test_crossed_knees_leave_the_second_leg_a_valid_pose():
     lengths = list(derived.LEGS_CROSSED_BONE_LENGTHS_M)
     traj = kinfilter.Filter("azure_kinect", config, lengths, learn=False).filter_sequence(*derived.LEGS_CROSSED.make())
     model = _core.SelfCollision(AZURE, _core.BodyModel.from_lengths(lengths), config.core().collision)
-    assert worst_penetration_m(model, traj.positions) <= TOLERANCE_M
+    assert worst_penetration_m(model, traj.positions_m) <= TOLERANCE_M
     leg = AZURE.limbs[int(_core.Limb.leg_right)]
     assert (traj.flags[:, leg.end] & int(_core.JointFlag.collision)).any()
 
@@ -267,7 +267,7 @@ def test_a_hip_thrown_against_the_other_thigh_is_placed_first():
     f = kinfilter.Filter("kinect_v2", config, learn=False)
     out = [f.update(p, c, t) for p, c, t in zip(*spoiled)]
     traj = f.flush()
-    positions = np.array([pose.positions for pose in out if pose is not None] + list(traj.positions))
+    positions = np.array([pose.positions_m for pose in out if pose is not None] + list(traj.positions_m))
     flags = np.array([pose.flags for pose in out if pose is not None] + list(traj.flags))
     assert len(positions) == len(spoiled[2])
     assert worst_penetration_m(_core.SelfCollision(KINECT, f._core.model, config.core().collision), positions) <= TOLERANCE_M

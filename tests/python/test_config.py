@@ -129,9 +129,9 @@ def test_a_filter_takes_a_config_from_toml(tmp_path, keraal_positions):
     f = kinfilter.Filter("kinect_v2", config=Config.load(path))
     traj = f.filter_sequence(keraal_positions)
     # Learned over 10 frames, and from frame 10 on blended with the prior once (length_prior_weight).
-    assert (traj.bone_lengths[10:] == traj.bone_lengths[10]).all()
+    assert (traj.bone_lengths_m[10:] == traj.bone_lengths_m[10]).all()
     default = kinfilter.Filter("kinect_v2").filter_sequence(keraal_positions)
-    assert not (default.bone_lengths[10:] == default.bone_lengths[10]).all()
+    assert not (default.bone_lengths_m[10:] == default.bone_lengths_m[10]).all()
 
 
 def test_cli_prints_the_config_and_its_toml_loads_back(tmp_path, capsys):

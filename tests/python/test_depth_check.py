@@ -51,8 +51,8 @@ def scene():
 def last_pose(filter_, frame, depth=None):
     poses = [filter_.update(frame, t_s=i / 30.0, depth=depth) for i in range(FRAMES)]
     flushed = filter_.flush()
-    assert len(flushed.timestamps) > 0 and poses[-1] is not None
-    return flushed.positions[-1], flushed.flags[-1]
+    assert len(flushed.timestamps_s) > 0 and poses[-1] is not None
+    return flushed.positions_m[-1], flushed.flags[-1]
 
 
 def fixed(pose):
@@ -106,7 +106,7 @@ def test_bad_depth_input_is_refused_naming_it_and_leaves_the_filter_as_it_was():
         got, expected = f.update(tracked, t_s=i / 30.0, depth=good), twin.update(tracked, t_s=i / 30.0, depth=good)
         assert (got is None) == (expected is None)
         if got is not None:
-            np.testing.assert_array_equal(got.positions, expected.positions)
+            np.testing.assert_array_equal(got.positions_m, expected.positions_m)
             np.testing.assert_array_equal(got.flags, expected.flags)
 
 
@@ -127,4 +127,4 @@ def test_every_body_of_a_multi_filter_is_checked_and_bad_depth_changes_nothing()
     poses = [multi.update([(3, tracked, None)], i / 30.0, depth=good) for i in range(FRAMES)]
     assert poses[-1][3][-1].flags[WRIST] & DEPTH_REPAIRED
     # Back by the wall (this body's learner, which reads the tracker's joints, still has its say).
-    assert poses[-1][3][-1].positions[WRIST, 2] > wall_m - 0.05
+    assert poses[-1][3][-1].positions_m[WRIST, 2] > wall_m - 0.05

@@ -79,7 +79,7 @@ def test_score_recovers_a_known_joint_centre_on_synthetic_rigid_bodies():
     fit = score.fit_joint_centre(rot_a, x_a, rot_b, x_b)
     np.testing.assert_allclose(fit.local_a_m, local_a, atol=1e-3)
     np.testing.assert_allclose(fit.local_b_m, local_b, atol=1e-3)
-    assert np.max(np.linalg.norm(fit.positions - centre, axis=1)) < 2e-3
+    assert np.max(np.linalg.norm(fit.positions_m - centre, axis=1)) < 2e-3
     assert fit.residual_m < 1e-3
     # Two bodies that share no point leave a residual far above the acceptance threshold.
     loose = score.fit_joint_centre(rot_a, x_a, rot_b, x_b + 0.3 * np.sin(5 * t)[:, None])
@@ -149,10 +149,10 @@ def test_simulated_hidden_hand_sits_on_the_occluder_with_confidence_one_half():
     hand = clean.joint_names.index("WristLeft")
     hidden = trial.events["hidden"][:, hand]
     assert hidden.sum() > 50  # the far hand of a side view passes behind the torso
-    shown = hidden & np.isfinite(trial.tracked.positions[:, hand]).all(axis=1) & ~trial.events["swapped"][:, hand]
+    shown = hidden & np.isfinite(trial.tracked.positions_m[:, hand]).all(axis=1) & ~trial.events["swapped"][:, hand]
     assert np.all(trial.tracked.confidence[shown, hand] == 0.5)
-    clean_depth = np.linalg.norm(clean.positions[shown, hand], axis=1)
-    tracked_depth = np.linalg.norm(trial.tracked.positions[shown, hand], axis=1)
+    clean_depth = np.linalg.norm(clean.positions_m[shown, hand], axis=1)
+    tracked_depth = np.linalg.norm(trial.tracked.positions_m[shown, hand], axis=1)
     assert np.all(tracked_depth < clean_depth - 0.02)  # reported on the front surface, nearer
     for mode in ("hand_noise", "held_object", "dropped", "swapped", "elbow_wobble"):
         assert trial.events[mode].any(), mode
@@ -315,9 +315,9 @@ def test_the_synthetic_performer_keeps_its_bones_and_turns_its_far_arm_behind_th
     names = list(clean.joint_names)
     for a, b in (("ShoulderLeft", "ElbowLeft"), ("ElbowRight", "WristRight"), ("SpineBase", "SpineMid"),
                  ("SpineShoulder", "ShoulderLeft"), ("WristLeft", "HandTipLeft")):
-        lengths = np.linalg.norm(clean.positions[:, names.index(a)] - clean.positions[:, names.index(b)], axis=1)
+        lengths = np.linalg.norm(clean.positions_m[:, names.index(a)] - clean.positions_m[:, names.index(b)], axis=1)
         assert np.ptp(lengths) < 1e-9, (a, b)
-    assert clean.timestamps[1] == pytest.approx(1 / 30.0)
+    assert clean.timestamps_s[1] == pytest.approx(1 / 30.0)
     assert simulate.simulate(clean).events["hidden"].any()
 
 

@@ -11,10 +11,10 @@ def test_filter_sequence_keeps_the_layout_and_timestamps(keraal_positions):
     f = kinfilter.Filter("kinect_v2")
     traj = f.filter_sequence(keraal_positions)
     frames = len(keraal_positions)
-    assert traj.positions.shape == keraal_positions.shape
+    assert traj.positions_m.shape == keraal_positions.shape
     assert traj.flags.shape == (frames, 25)
-    assert traj.joint_angles.shape == (frames, len(kinfilter.Filter.joint_angle_names))
-    np.testing.assert_allclose(traj.timestamps, np.arange(frames) / 30.0)
+    assert traj.joint_angles_rad.shape == (frames, len(kinfilter.Filter.joint_angle_names))
+    np.testing.assert_allclose(traj.timestamps_s, np.arange(frames) / 30.0)
 
 
 def test_streaming_equals_batch_and_shows_the_delay(keraal_positions):
@@ -24,8 +24,8 @@ def test_streaming_equals_batch_and_shows_the_delay(keraal_positions):
     assert poses[0] is None and poses[1] is None  # cubic spline: two frames of delay
     assert poses[2].t_s == 0.0
     tail = f.flush()
-    streamed = np.concatenate([np.array([p.positions for p in poses[2:]]), tail.positions])
-    np.testing.assert_allclose(streamed, batch.positions, atol=1e-12)
+    streamed = np.concatenate([np.array([p.positions_m for p in poses[2:]]), tail.positions_m])
+    np.testing.assert_allclose(streamed, batch.positions_m, atol=1e-12)
 
 
 def test_unknown_profile_is_a_value_error_listing_the_known_ones():
@@ -70,8 +70,8 @@ def test_bad_frames_name_the_argument_and_change_nothing(keraal_positions, kwarg
     with pytest.raises(ValueError, match=pattern):
         f.update(**args)
     np.testing.assert_array_equal(
-        f.update(keraal_positions[2], t_s=0.2).positions,
-        reference.update(keraal_positions[2], t_s=0.2).positions,
+        f.update(keraal_positions[2], t_s=0.2).positions_m,
+        reference.update(keraal_positions[2], t_s=0.2).positions_m,
     )
 
 
@@ -87,7 +87,7 @@ def test_non_finite_joints_are_missing_not_errors(keraal_positions):
     frames[5:9, 10] = np.nan  # WristRight lost for four frames
     frames[0, 3] = np.inf
     traj = kinfilter.Filter("kinect_v2").filter_sequence(frames)
-    assert np.isfinite(traj.positions).all()
+    assert np.isfinite(traj.positions_m).all()
     assert (traj.flags[5:9, 10] & int(_core.JointFlag.held)).all()
 
 
@@ -103,9 +103,9 @@ def test_invalid_config_names_the_field():
 def test_bone_lengths_by_name_are_used_exactly(keraal_positions):
     lengths = dict(zip(kinfilter.Filter.bone_names, [0.28, 0.24, 0.29, 0.25, 0.42, 0.41, 0.43, 0.40]))
     f = kinfilter.Filter("kinect_v2", bone_lengths=lengths, learn=False)
-    assert f.bone_lengths == pytest.approx(lengths)
+    assert f.bone_lengths_m == pytest.approx(lengths)
     traj = f.filter_sequence(keraal_positions)
-    forearm = np.linalg.norm(traj.positions[:, 10] - traj.positions[:, 9], axis=1)
+    forearm = np.linalg.norm(traj.positions_m[:, 10] - traj.positions_m[:, 9], axis=1)
     np.testing.assert_allclose(forearm, 0.25, atol=1e-9)
     with pytest.raises(KeyError, match="missing"):
         kinfilter.Filter("kinect_v2", bone_lengths={"forearm_left": 0.25})
@@ -116,11 +116,11 @@ def test_requested_output_rate_resamples_through_the_model(keraal_positions):
     traj = f.filter_sequence(keraal_positions)
     frames = len(keraal_positions)
     expected = np.arange(0.0, (frames - 1) / 30.0 + 1e-9, 1 / 60.0)
-    np.testing.assert_allclose(traj.timestamps, expected, atol=1e-12)
+    np.testing.assert_allclose(traj.timestamps_s, expected, atol=1e-12)
     between = (traj.flags[:, 10] & int(_core.JointFlag.interpolated)) != 0
     assert between.sum() == len(expected) - frames  # every other sample lies between keyframes
-    forearm = np.linalg.norm(traj.positions[:, 10] - traj.positions[:, 9], axis=1)
-    np.testing.assert_allclose(forearm, f.bone_lengths["forearm_right"], atol=1e-9)
+    forearm = np.linalg.norm(traj.positions_m[:, 10] - traj.positions_m[:, 9], axis=1)
+    np.testing.assert_allclose(forearm, f.bone_lengths_m["forearm_right"], atol=1e-9)
 
 
 def test_fit_moves_a_shoulder_no_more_than_its_bound_even_with_an_object_in_the_hand(keraal_positions):
@@ -132,7 +132,7 @@ def test_fit_moves_a_shoulder_no_more_than_its_bound_even_with_an_object_in_the_
     config = kinfilter.Config(trust_enabled=False, smoother_span_s=0.0)
     traj = kinfilter.Filter("kinect_v2", config).filter_sequence(frames)
     for shoulder in (4, 8):
-        moved = np.linalg.norm(traj.positions[:, shoulder] - frames[:, shoulder], axis=1)
+        moved = np.linalg.norm(traj.positions_m[:, shoulder] - frames[:, shoulder], axis=1)
         assert moved.max() <= config.fit_max_root_shift_m + 1e-9
     assert (traj.flags[100:105, 10] & int(_core.JointFlag.out_of_reach)).all()
 
@@ -153,14 +153,14 @@ def test_coordinates_beyond_any_camera_are_missing_joints(keraal_positions):
     frames[10:14, 10] = 1e200  # a tracker's garbage: finite, but no place
     frames[3, 0] = -1e4
     traj = kinfilter.Filter("kinect_v2").filter_sequence(frames)
-    assert np.isfinite(traj.positions).all() and np.isfinite(traj.joint_angles).all()
+    assert np.isfinite(traj.positions_m).all() and np.isfinite(traj.joint_angles_rad).all()
     assert (traj.flags[10:14, 10] & int(_core.JointFlag.held)).all()
 
 
 def test_the_default_clock_is_the_batch_clock_exactly(keraal_positions):
     f = kinfilter.Filter("kinect_v2", config={"interpolation": "none"})
     streamed = [f.update(frame).t_s for frame in keraal_positions]
-    batch = f.filter_sequence(keraal_positions).timestamps
+    batch = f.filter_sequence(keraal_positions).timestamps_s
     np.testing.assert_array_equal(streamed, batch)
 
 
@@ -168,7 +168,7 @@ def test_streaming_refuses_an_output_rate_it_would_not_give(keraal_positions):
     f = kinfilter.Filter("kinect_v2", config={"output_rate_hz": 60.0})
     with pytest.raises(ValueError, match=r"config.output_rate_hz = 60.0: a requested output rate applies to filter_sequence"):
         f.update(keraal_positions[0])
-    assert len(f.filter_sequence(keraal_positions[:10]).timestamps) == 19
+    assert len(f.filter_sequence(keraal_positions[:10]).timestamps_s) == 19
 
 
 @pytest.mark.parametrize(
@@ -242,8 +242,30 @@ def test_streaming_calls_the_core_once_a_frame_with_the_learner_on(keraal_positi
     poses = [f.update(p[k], t_s=k / 30.0) for k in range(40)]
     assert counting.calls == ["update"] * 40
     # The learner ran in that one call: the lengths learned, and the poses those of a filter's.
-    assert f.bone_lengths == reference.bone_lengths != kinfilter.Filter("kinect_v2").bone_lengths
+    assert f.bone_lengths_m == reference.bone_lengths_m != kinfilter.Filter("kinect_v2").bone_lengths_m
     for pose, want in zip(poses, expected):
         assert (pose is None) == (want is None)
         if pose is not None:
-            assert pose.positions.tobytes() == want.positions.tobytes()
+            assert pose.positions_m.tobytes() == want.positions_m.tobytes()
+
+
+def test_the_fields_renamed_with_their_units_keep_their_old_names_one_release(keraal_positions):
+    f = kinfilter.Filter("kinect_v2")
+    trajectory = f.filter_sequence(keraal_positions[:10])
+    pose = f.update(keraal_positions[0])
+    recording = kinfilter.formats.Recording(keraal_positions[:2], np.ones((2, 25)), np.zeros(2) + [0, 1], "kinect_v2",
+                                            tuple(f.joint_names))
+    for owner, old, new in [(trajectory, "positions", "positions_m"), (trajectory, "joint_angles", "joint_angles_rad"),
+                            (trajectory, "timestamps", "timestamps_s"), (trajectory, "bone_lengths", "bone_lengths_m"),
+                            (f, "bone_lengths", "bone_lengths_m"), (recording, "positions", "positions_m"),
+                            (recording, "timestamps", "timestamps_s")]:
+        with pytest.warns(DeprecationWarning, match=rf"{type(owner).__name__}\.{old} is deprecated .*use \.{new}"):
+            value = getattr(owner, old)
+        assert value is getattr(owner, new) or value == getattr(owner, new)
+    assert pose is None  # the spline's delay; a pose's aliases, on a released one:
+    f.update(keraal_positions[1])
+    released = f.update(keraal_positions[2])
+    with pytest.warns(DeprecationWarning, match=r"Pose\.joint_angles is deprecated"):
+        assert released.joint_angles is released.joint_angles_rad
+    with pytest.warns(DeprecationWarning, match=r"Pose\.positions is deprecated"):
+        assert released.positions is released.positions_m

@@ -30,9 +30,9 @@ def test_filter_azure_kinect_to_every_format(tmp_path, capsys, suffix):
     assert main(["filter", str(AZURE), "--out", str(out)]) == 0
     assert f"-> {out} (1105 frames, azure_kinect)" in capsys.readouterr().out
     recording = kinfilter.read(AZURE)
-    expected = kinfilter.Filter("azure_kinect").filter_sequence(recording.positions, recording.confidence,
-                                                                recording.timestamps)
-    np.testing.assert_allclose(kinfilter.read(out).positions, expected.positions, atol=1e-4, rtol=0)
+    expected = kinfilter.Filter("azure_kinect").filter_sequence(recording.positions_m, recording.confidence,
+                                                                recording.timestamps_s)
+    np.testing.assert_allclose(kinfilter.read(out).positions_m, expected.positions_m, atol=1e-4, rtol=0)
     assert [p.name for p in tmp_path.iterdir()] == [out.name]  # no temporary left beside it
 
 
@@ -44,9 +44,9 @@ def test_a_file_of_several_bodies_gives_one_output_per_body(tmp_path, capsys, az
     assert sorted(p.name for p in tmp_path.iterdir()) == ["x.body1.npz", "x.body2.npz"]
     for body in (1, 2):
         recording = kinfilter.read(source, body_id=body)
-        expected = kinfilter.Filter("azure_kinect").filter_sequence(recording.positions, recording.confidence,
-                                                                    recording.timestamps)
-        np.testing.assert_allclose(kinfilter.read(tmp_path / f"x.body{body}.npz").positions, expected.positions,
+        expected = kinfilter.Filter("azure_kinect").filter_sequence(recording.positions_m, recording.confidence,
+                                                                    recording.timestamps_s)
+        np.testing.assert_allclose(kinfilter.read(tmp_path / f"x.body{body}.npz").positions_m, expected.positions_m,
                                    atol=1e-12, rtol=0)
     assert main(["filter", str(source), "--body", "2", "--out", str(tmp_path / "two.npz")]) == 0
     assert (tmp_path / "two.npz").exists() and not (tmp_path / "two.body2.npz").exists()
@@ -77,31 +77,31 @@ def test_a_csv_of_several_bodies_goes_through_multi_filter_one_filter_per_run_of
 
     def own(recording, frames):
         return kinfilter.Filter("azure_kinect").filter_sequence(
-            recording.positions[frames], recording.confidence[frames], recording.timestamps[frames]).positions
+            recording.positions_m[frames], recording.confidence[frames], recording.timestamps_s[frames]).positions_m
 
     one, two = kinfilter.read(source, body_id=1), kinfilter.read(source, body_id=2)
     runs = np.concatenate([own(one, slice(0, 600)), own(one, slice(600, None))])
-    np.testing.assert_allclose(kinfilter.read(tmp_path / "x.body1.npz").positions, runs, atol=1e-12, rtol=0)
+    np.testing.assert_allclose(kinfilter.read(tmp_path / "x.body1.npz").positions_m, runs, atol=1e-12, rtol=0)
     assert not np.allclose(own(one, slice(None)), runs, atol=1e-3)  # one Filter across the gap differs
-    np.testing.assert_allclose(kinfilter.read(tmp_path / "x.body2.npz").positions, own(two, slice(None)),
+    np.testing.assert_allclose(kinfilter.read(tmp_path / "x.body2.npz").positions_m, own(two, slice(None)),
                                atol=1e-12, rtol=0)
 
 
 def test_filter_keraal_and_the_cmu_bvh_and_say_the_unit(tmp_path, capsys):
-    frames = len(kinfilter.read(keraal_kinect_path("CTK")).timestamps)
+    frames = len(kinfilter.read(keraal_kinect_path("CTK")).timestamps_s)
     assert main(["filter", str(keraal_kinect_path("CTK")), "--out", str(tmp_path / "k.bvh")]) == 0
     assert main(["filter", str(CMU), "--out", str(tmp_path / "walk.trc")]) == 0
     captured = capsys.readouterr()
     assert f"k.bvh ({frames} frames, kinect_v2)" in captured.out
     assert "BVH unit taken as m (1 m) from the skeleton's size" in captured.err and "'cmu' skeleton" in captured.err
-    assert kinfilter.read(tmp_path / "walk.trc").positions.shape == (995, 25, 3)
+    assert kinfilter.read(tmp_path / "walk.trc").positions_m.shape == (995, 25, 3)
     assert main(["filter", str(CMU), "--unit", "m", "--out", str(tmp_path / "given.trc")]) == 0
     assert "unit taken as" not in capsys.readouterr().err
     assert (tmp_path / "given.trc").read_bytes().replace(b"given.trc", b"walk.trc") == (tmp_path / "walk.trc").read_bytes()
     assert main(["filter", str(CMU), "--unit", "0.5", "--out", str(tmp_path / "half.trc")]) == 0
     half = kinfilter.read(tmp_path / "half.trc")
-    assert np.median(np.ptp(half.positions[..., 1], axis=1)) < 0.6 * np.median(
-        np.ptp(kinfilter.read(tmp_path / "walk.trc").positions[..., 1], axis=1))  # a smaller walker
+    assert np.median(np.ptp(half.positions_m[..., 1], axis=1)) < 0.6 * np.median(
+        np.ptp(kinfilter.read(tmp_path / "walk.trc").positions_m[..., 1], axis=1))  # a smaller walker
 
 
 def test_config_output_rate_and_format_option(tmp_path, capsys):
@@ -111,11 +111,11 @@ def test_config_output_rate_and_format_option(tmp_path, capsys):
     assert main(["filter", str(AZURE), "--out", str(out), "--format", "npz", "--config", str(config),
                  "--output-rate", "60"]) == 0
     back = kinfilter.read(out, format="kinfilter_npz")
-    np.testing.assert_allclose(np.diff(back.timestamps), 1 / 60.0, atol=1e-9)
+    np.testing.assert_allclose(np.diff(back.timestamps_s), 1 / 60.0, atol=1e-9)
     recording = kinfilter.read(AZURE)
     expected = kinfilter.Filter("azure_kinect", kinfilter.Config(interpolation="linear", output_rate_hz=60.0))
-    np.testing.assert_allclose(back.positions, expected.filter_sequence(
-        recording.positions, recording.confidence, recording.timestamps).positions, atol=1e-12)
+    np.testing.assert_allclose(back.positions_m, expected.filter_sequence(
+        recording.positions_m, recording.confidence, recording.timestamps_s).positions_m, atol=1e-12)
 
 
 @pytest.fixture
@@ -229,7 +229,7 @@ def test_the_readme_opens_with_read_filter_write_that_runs(tmp_path):
     result = subprocess.run([sys.executable, "-c", snippet], cwd=tmp_path, capture_output=True, text=True,
                             timeout=SCRIPT_TIMEOUT_S)
     assert result.returncode == 0, result.stderr
-    assert kinfilter.read(tmp_path / "filtered.bvh").positions.shape == (1105, 32, 3)
+    assert kinfilter.read(tmp_path / "filtered.bvh").positions_m.shape == (1105, 32, 3)
     command = readme.split("```python\n", 1)[1].split("```sh\n", 1)[1].split("```", 1)[0].strip()
     assert command == "kinfilter filter my_recording.csv --out filtered.bvh"
     result = _kinfilter(*command.split()[1:], cwd=tmp_path)
@@ -249,13 +249,13 @@ def test_profile_names_the_layout_of_a_file_that_does_not_say(tmp_path, capsys):
     assert "fit no profile or named mapping; pass --profile" in capsys.readouterr().err
     assert main(["filter", str(anonymous), "--profile", "kinect_v2", "--out", str(tmp_path / "named.npz")]) == 0
     named = kinfilter.read(tmp_path / "named.npz")
-    assert named.profile == "kinect_v2" and named.positions.shape[1] == 25
+    assert named.profile == "kinect_v2" and named.positions_m.shape[1] == 25
 
 
 def test_one_output_into_a_folder_not_there_yet_makes_it(tmp_path, capsys):
     out = tmp_path / "new" / "deeper" / "x.csv"
     assert main(["filter", str(AZURE), "--out", str(out)]) == 0
-    assert kinfilter.read(out).positions.shape == (1105, 32, 3)
+    assert kinfilter.read(out).positions_m.shape == (1105, 32, 3)
 
 
 @pytest.mark.parametrize("args,message", [
@@ -305,11 +305,11 @@ def test_help_reads_as_plain_text():
 
 def test_printed_recordings_poses_and_trajectories_are_one_line_summaries():
     recording = kinfilter.read(AZURE)
-    t = recording.timestamps
+    t = recording.timestamps_s
     assert repr(recording) == f"Recording(azure_kinect, 1105 frames x 32 joints, {t[0]:.3f}-{t[-1]:.3f} s)"
     f = kinfilter.Filter(recording.profile)
-    poses = [f.update(p, c, t) for p, c, t in zip(recording.positions[:4], recording.confidence[:4],
-                                                   recording.timestamps[:4])]
+    poses = [f.update(p, c, t) for p, c, t in zip(recording.positions_m[:4], recording.confidence[:4],
+                                                   recording.timestamps_s[:4])]
     assert repr(poses[-1]) == f"Pose(t_s={poses[-1].t_s:.3f}, 32 joints)"
     trajectory = f.flush()
-    assert repr(trajectory).startswith(f"Trajectory({len(trajectory.timestamps)} poses x 32 joints, ")
+    assert repr(trajectory).startswith(f"Trajectory({len(trajectory.timestamps_s)} poses x 32 joints, ")

@@ -111,10 +111,10 @@ def test_filter_streaming_uses_the_same_lengths_as_filter_sequence(keraal_positi
     per_frame, poses = [], []
     for k, frame in enumerate(keraal_positions):
         poses.append(f.update(frame, t_s=k / 30.0))
-        per_frame.append([f.bone_lengths[b] for b in BONES])
-    np.testing.assert_array_equal(np.array(per_frame), traj.bone_lengths)
-    streamed = np.concatenate([np.array([p.positions for p in poses[2:]]), f.flush().positions])
-    np.testing.assert_array_equal(streamed, traj.positions)
+        per_frame.append([f.bone_lengths_m[b] for b in BONES])
+    np.testing.assert_array_equal(np.array(per_frame), traj.bone_lengths_m)
+    streamed = np.concatenate([np.array([p.positions_m for p in poses[2:]]), f.flush().positions_m])
+    np.testing.assert_array_equal(streamed, traj.positions_m)
 
 
 def test_the_prior_weight_blends_eq_3_with_contini_lengths_of_the_height(keraal_positions):
@@ -135,7 +135,7 @@ def test_the_prior_weight_blends_eq_3_with_contini_lengths_of_the_height(keraal_
     np.testing.assert_array_equal(with_given.bone_lengths_m, np.broadcast_to(given, with_given.bone_lengths_m.shape))
     # The filter's model takes the blended lengths, exactly.
     traj = kinfilter.Filter("kinect_v2", config={"length_prior_weight": 0.25}).filter_sequence(keraal_positions)
-    np.testing.assert_array_equal(traj.bone_lengths, blended.bone_lengths_m)
+    np.testing.assert_array_equal(traj.bone_lengths_m, blended.bone_lengths_m)
 
 
 def test_symmetric_lengths_share_both_sides(keraal_positions):
@@ -153,7 +153,7 @@ def test_unobserved_bones_take_contini_lengths_of_the_height(keraal_positions):
     confidence = np.zeros(keraal_positions.shape[:2])
     f = kinfilter.Filter("kinect_v2", config={"height_m": 1.80})
     traj = f.filter_sequence(keraal_positions[:10], confidence[:10])
-    np.testing.assert_allclose(traj.bone_lengths, np.tile(contini_lengths(1.80), (10, 1)), rtol=1e-15)
+    np.testing.assert_allclose(traj.bone_lengths_m, np.tile(contini_lengths(1.80), (10, 1)), rtol=1e-15)
     assert traj.learning.height.source == "default"
     # Arms seen, legs never: the legs take Contini's lengths of the height the arms give.
     confidence[:, :12] = 1.0
@@ -161,7 +161,7 @@ def test_unobserved_bones_take_contini_lengths_of_the_height(keraal_positions):
     height = traj.learning.height
     assert height.source == "segments"
     thigh = BONES.index("thigh_left")
-    assert traj.bone_lengths[-1, thigh] == pytest.approx(contini_lengths(height.height_m)[thigh], rel=1e-12)
+    assert traj.bone_lengths_m[-1, thigh] == pytest.approx(contini_lengths(height.height_m)[thigh], rel=1e-12)
     assert not traj.learning.learned[:, thigh].any()
 
 
@@ -170,9 +170,9 @@ def test_given_lengths_are_the_initial_values_when_learning(keraal_positions):
     confidence = np.ones(keraal_positions.shape[:2])
     confidence[:5] = 0.0
     traj = kinfilter.Filter("kinect_v2", bone_lengths=given).filter_sequence(keraal_positions, confidence)
-    np.testing.assert_array_equal(traj.bone_lengths[:5], np.tile(given, (5, 1)))
+    np.testing.assert_array_equal(traj.bone_lengths_m[:5], np.tile(given, (5, 1)))
     assert traj.learning.learned[5:].all()
-    assert not np.isclose(traj.bone_lengths[-1], given).any()
+    assert not np.isclose(traj.bone_lengths_m[-1], given).any()
 
 
 def test_keraal_arms_converge_within_3_s_and_stay_within_1_mm(keraal_positions):
@@ -182,10 +182,10 @@ def test_keraal_arms_converge_within_3_s_and_stay_within_1_mm(keraal_positions):
     arms = [("ShoulderLeft", "ElbowLeft", "upper_arm_left"), ("ElbowLeft", "WristLeft", "forearm_left"),
             ("ShoulderRight", "ElbowRight", "upper_arm_right"), ("ElbowRight", "WristRight", "forearm_right")]
     for a, b, bone in arms:
-        curve = traj.bone_lengths[:, BONES.index(bone)]
+        curve = traj.bone_lengths_m[:, BONES.index(bone)]
         assert np.ptp(curve[settled:]) == 0.0, bone  # learning has settled and stays frozen
         raw = np.linalg.norm(positions[:, J[b]] - positions[:, J[a]], axis=1)
-        out = np.linalg.norm(traj.positions[:, J[b]] - traj.positions[:, J[a]], axis=1)
+        out = np.linalg.norm(traj.positions_m[:, J[b]] - traj.positions_m[:, J[a]], axis=1)
         assert raw.std() > 0.01, bone  # the raw Kinect limb varies by centimetres ...
         assert out[settled:].std() <= 1e-3, bone  # ... the model's by under a millimetre
         assert 0.15 < curve[-1] < 0.40, bone
@@ -289,13 +289,13 @@ def test_azure_real_confidence_learns_from_tracked_joints_only(azure_recording):
     shank = BONES.index("shank_right")
     first = int(np.argmax(learning.learned[:, shank]))
     assert first > 0 and not learning.learned[:first, shank].any()
-    np.testing.assert_array_equal(traj.bone_lengths[:first, shank],
+    np.testing.assert_array_equal(traj.bone_lengths_m[:first, shank],
                                   bone_ratios()[shank] * learning.heights_m[:first])
     streamed = []
     for k in range(len(positions)):
         f.update(positions[k], confidence[k], timestamps[k])
-        streamed.append([f.bone_lengths[b] for b in BONES])
-    np.testing.assert_array_equal(np.array(streamed), traj.bone_lengths)
+        streamed.append([f.bone_lengths_m[b] for b in BONES])
+    np.testing.assert_array_equal(np.array(streamed), traj.bone_lengths_m)
 
 
 def test_after_flush_the_next_stream_is_a_new_filters(keraal_positions):
@@ -310,23 +310,23 @@ def test_after_flush_the_next_stream_is_a_new_filters(keraal_positions):
         pose, expected = f.update(frame, t_s=k / 30.0), fresh.update(frame, t_s=k / 30.0)
         assert (pose is None) == (expected is None)
         if pose is not None:
-            np.testing.assert_array_equal(pose.positions, expected.positions)
-        assert f.bone_lengths == fresh.bone_lengths
+            np.testing.assert_array_equal(pose.positions_m, expected.positions_m)
+        assert f.bone_lengths_m == fresh.bone_lengths_m
     assert f.height == fresh.height
 
 
 def test_after_filter_sequence_the_filter_reports_the_lengths_it_ended_with(keraal_positions):
     f = kinfilter.Filter("kinect_v2", config={"learn_frames": 15})
-    initial = f.bone_lengths
+    initial = f.bone_lengths_m
     traj = f.filter_sequence(keraal_positions)
-    assert f.bone_lengths == dict(zip(BONES, traj.bone_lengths[-1]))
-    assert f.bone_lengths != initial
+    assert f.bone_lengths_m == dict(zip(BONES, traj.bone_lengths_m[-1]))
+    assert f.bone_lengths_m != initial
     assert f.height == traj.learning.height
     # As after flush, the next frame begins a new stream.
     fresh = kinfilter.Filter("kinect_v2", config={"learn_frames": 15})
     f.update(keraal_positions[0])
     fresh.update(keraal_positions[0])
-    assert f.bone_lengths == fresh.bone_lengths
+    assert f.bone_lengths_m == fresh.bone_lengths_m
 
 
 def test_any_split_of_a_stream_into_blocks_learns_the_same(keraal_positions):

@@ -59,13 +59,13 @@ def test_live_on_a_recording_writes_one_filtered_pose_per_frame_with_a_person(ru
     assert s["poses"] == s["person"]
     poses = kinfilter.read(tmp_path / "poses.csv")
     assert poses.profile == "blazepose"
-    assert len(poses.timestamps) == s["poses"]
-    assert np.isfinite(poses.positions).all()
+    assert len(poses.timestamps_s) == s["poses"]
+    assert np.isfinite(poses.positions_m).all()
     # Each pose at the time of a recorded frame, in order (the file player counts from its
     # first frame: frame n at n - 1 periods).
-    n = poses.timestamps / PERIOD_S
+    n = poses.timestamps_s / PERIOD_S
     np.testing.assert_allclose(n, np.round(n), atol=1e-3)
-    assert np.all(np.diff(poses.timestamps) > 0) and 0 <= n.min() and n.max() < held
+    assert np.all(np.diff(poses.timestamps_s) > 0) and 0 <= n.min() and n.max() < held
     assert f"saved {tmp_path / 'live.rrd'}" in r["stdout"] and (tmp_path / "live.rrd").stat().st_size > 0
 
 
@@ -101,8 +101,8 @@ def test_sigint_stops_live_and_leaves_a_complete_file(openni2_sandbox, tmp_path)
     assert s["how"] == "stopped by Ctrl-C"
     assert s["frames"] + s["dropped"] <= s["captured"]  # the rest were still queued
     poses = kinfilter.read(out)
-    assert len(poses.timestamps) == s["poses"] == s["person"] >= 3
-    assert np.isfinite(poses.positions).all()
+    assert len(poses.timestamps_s) == s["poses"] == s["person"] >= 3
+    assert np.isfinite(poses.positions_m).all()
     assert sorted(p.name for p in tmp_path.iterdir() if p.name.startswith("poses")) == ["poses.npz"]
 
 

@@ -69,8 +69,8 @@ def test_live_video_through_the_cli_filters_her_in_every_frame(video, tmp_path):
     poses = kinfilter.read(tmp_path / "poses.csv")
     assert poses.profile == "blazepose"
     # At the video's own frame times, not the loop's.
-    np.testing.assert_allclose(poses.timestamps, np.arange(FRAMES) / astronaut_video.FPS, atol=1e-6)
-    check_metres_and_hip_centred(poses.positions)
+    np.testing.assert_allclose(poses.timestamps_s, np.arange(FRAMES) / astronaut_video.FPS, atol=1e-6)
+    check_metres_and_hip_centred(poses.positions_m)
     assert "wrote poses.csv" in done.stdout and "saved live.rrd" in done.stdout
     assert (tmp_path / "live.rrd").stat().st_size > 0
     for noise in ("INFO: Created TensorFlow Lite", "W0000", "absl::InitializeLog"):
@@ -102,15 +102,15 @@ print(json.dumps({{"frames": result.status.frames, "poses": result.status.poses,
     np.testing.assert_allclose(raw[:, joint("pelvis")], 0.0, atol=0.01)  # MediaPipe's origin
     check_metres_and_hip_centred(raw)
     poses = kinfilter.read(tmp_path / "poses.npz")
-    check_metres_and_hip_centred(poses.positions)
+    check_metres_and_hip_centred(poses.positions_m)
     # Filtered: every pose went through the model. Her shoulders, which MediaPipe sees clearly
     # (observed), stay near where it put them, with its estimate's jumps from frame to frame
     # (its depth moves by up to some 20 cm as the photograph is scaled) smoothed.
     flags = np.load(tmp_path / "poses.npz")["flags"]
     for name in ("left_shoulder", "right_shoulder"):
         assert (flags[:, joint(name)] & int(_core.JointFlag.observed)).all(), name
-        assert np.linalg.norm(poses.positions[:, joint(name)] - raw[:, joint(name)], axis=1).mean() < 0.04, name
-        path_m = [np.linalg.norm(np.diff(p[:, joint(name)], axis=0), axis=1).sum() for p in (raw, poses.positions)]
+        assert np.linalg.norm(poses.positions_m[:, joint(name)] - raw[:, joint(name)], axis=1).mean() < 0.04, name
+        path_m = [np.linalg.norm(np.diff(p[:, joint(name)], axis=0), axis=1).sum() for p in (raw, poses.positions_m)]
         assert path_m[1] < path_m[0], (name, path_m)
 
 

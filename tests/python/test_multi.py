@@ -20,8 +20,8 @@ def people():
     """Two real people: KERAAL CTK, and RTK 1.5 m to the side, cut to a common length; the
     second's confidence drops below the threshold on its left hand now and then, so the Eq. (1)
     path runs too."""
-    a = kinfilter.read(keraal_kinect_path("CTK")).positions
-    b = kinfilter.read(keraal_kinect_path("RTK")).positions + np.array([1.5, 0.0, 0.0])
+    a = kinfilter.read(keraal_kinect_path("CTK")).positions_m
+    b = kinfilter.read(keraal_kinect_path("RTK")).positions_m + np.array([1.5, 0.0, 0.0])
     frames = min(len(a), len(b))
     confidence_b = np.ones((frames, 25))
     confidence_b[::7, kinfilter.Filter("kinect_v2").joint_names.index("WristLeft")] = 0.0
@@ -36,8 +36,8 @@ def alone(frames, confidences, times, flushed=True):
 
 
 def poses_of(trajectory):
-    return [kinfilter.Pose(trajectory.positions[k], trajectory.joint_angles[k], trajectory.flags[k],
-                           float(trajectory.timestamps[k])) for k in range(len(trajectory.timestamps))]
+    return [kinfilter.Pose(trajectory.positions_m[k], trajectory.joint_angles_rad[k], trajectory.flags[k],
+                           float(trajectory.timestamps_s[k])) for k in range(len(trajectory.timestamps_s))]
 
 
 def collect(got, released):
@@ -50,8 +50,8 @@ def assert_same(got, want):
     assert len(got) == len(want)
     for g, w in zip(got, want):
         assert g.t_s == w.t_s
-        np.testing.assert_array_equal(g.positions, w.positions)
-        np.testing.assert_array_equal(g.joint_angles, w.joint_angles)
+        np.testing.assert_array_equal(g.positions_m, w.positions_m)
+        np.testing.assert_array_equal(g.joint_angles_rad, w.joint_angles_rad)
         np.testing.assert_array_equal(g.flags, w.flags)
 
 
@@ -73,7 +73,7 @@ def test_two_people_swapping_slots_one_away_for_3_s_get_their_own_filters_poses(
         frames.append(bodies)
     assert set(live) == {(id_b, id_a)}  # ascending; body 3's filter waits out its 3 s away
     # The learner of each body learned that body: 1.5 m apart, two different people's arms.
-    assert multi.filter(id_a).bone_lengths != multi.filter(id_b).bone_lengths
+    assert multi.filter(id_a).bone_lengths_m != multi.filter(id_b).bone_lengths_m
     collect(got, multi.flush())  # the stream ends: what the delays held back comes out
     assert len(multi) == 0
     times = np.arange(len(a)) * PERIOD_S
@@ -88,7 +88,7 @@ def test_two_people_swapping_slots_one_away_for_3_s_get_their_own_filters_poses(
     assert_same(poses_of(batch[id_a]), want_a)
     assert_same(poses_of(batch[id_b]), want_b)
     own_b = kinfilter.Filter("kinect_v2").filter_sequence(b[present_b], confidence_b[present_b], times[present_b])
-    np.testing.assert_array_equal(batch[id_b].bone_lengths, own_b.bone_lengths)
+    np.testing.assert_array_equal(batch[id_b].bone_lengths_m, own_b.bone_lengths_m)
 
 
 def test_a_body_away_longer_than_retire_after_s_gives_up_its_last_poses_and_comes_back_afresh(people):
@@ -212,7 +212,7 @@ def test_time_must_advance_and_settings_are_checked_by_name(people):
     with pytest.raises(ValueError, match="config.output_rate_hz = 60.0: a requested output rate applies to filter_sequence"):
         resampled.update([(1, a[0], None)], 0.0)
     assert resampled.ids == ()
-    assert len(resampled.filter_sequence([[(1, a[k], None)] for k in range(30)], np.arange(30) * PERIOD_S)[1].timestamps) == 59
+    assert len(resampled.filter_sequence([[(1, a[k], None)] for k in range(30)], np.arange(30) * PERIOD_S)[1].timestamps_s) == 59
 
 
 def test_the_cores_multi_filter_takes_the_same_bodies_and_names_bad_ones(people):
@@ -236,13 +236,13 @@ def test_the_cores_multi_filter_takes_the_same_bodies_and_names_bad_ones(people)
             want = alone[body_id].update(positions, None, k * PERIOD_S)
             assert (body_id in got) == bool(want)
             if want:
-                np.testing.assert_array_equal(got[body_id][0].positions, want[0].positions)
+                np.testing.assert_array_equal(got[body_id][0].positions_m, want[0].positions_m)
     assert multi.ids == [1, 2] and len(multi) == 2
     rest = multi.flush()
     assert len(multi) == 0 and sorted(rest) == [1, 2] and len(rest[1]) == 2  # the cubic spline's 2 frames
     batch = multi.filter_sequence(frames, np.arange(10) * PERIOD_S)
-    assert batch[1]["positions"].shape == (10, 25, 3)
-    np.testing.assert_array_equal(batch[1]["positions"][-1], rest[1][-1].positions)
+    assert batch[1]["positions_m"].shape == (10, 25, 3)
+    np.testing.assert_array_equal(batch[1]["positions_m"][-1], rest[1][-1].positions_m)
     with pytest.raises(ValueError, match=r"bodies\[0\].positions: expected shape \(25, 3\), got \(3,\)"):
         multi.update([(1, np.zeros(3), None)], 1.0)
     with pytest.raises(ValueError, match=r"bodies\[0\]: expected a body id, an int >= 0, got True"):
@@ -270,6 +270,6 @@ def test_filter_sequence_names_a_bad_frame_or_time_and_leaves_the_stream_alone(p
         with pytest.raises(ValueError, match=message):
             multi.filter_sequence(frames, timestamps)
     # The stream in progress is kept apart: its body's second frame is still its second.
-    assert multi.filter_sequence(good, [0.0, 0.1, 0.2])[1].positions.shape == (3, 25, 3)
+    assert multi.filter_sequence(good, [0.0, 0.1, 0.2])[1].positions_m.shape == (3, 25, 3)
     assert multi.update([(1, a[1], None)], PERIOD_S) == {}
     assert multi.ids == (1,)

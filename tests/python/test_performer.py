@@ -29,7 +29,7 @@ CONFIG = kinfilter.Config(placement="paper", held_weight=0.5, collision_clearanc
 def _learned(config=None):
     recording = kinfilter.read(CTK)
     learned = kinfilter.Filter("kinect_v2", config)
-    learned.filter_sequence(recording.positions, recording.confidence, recording.timestamps)
+    learned.filter_sequence(recording.positions_m, recording.confidence, recording.timestamps_s)
     return learned, recording
 
 
@@ -43,8 +43,8 @@ def test_calibrate_writes_what_the_filter_learned_and_cpp_reads_it(tmp_path, cap
     assert [p.name for p in tmp_path.iterdir()] == sorted(["my.toml", "performer.toml"])  # no temporary left
     performer = _core.load_performer(str(out))
     assert performer.profile == "kinect_v2"
-    assert dict(zip(kinfilter.Filter.bone_names, performer.model.bone_lengths_m)) == learned.bone_lengths
-    assert learned.bone_lengths != kinfilter.Filter("kinect_v2", learn=False).bone_lengths  # they were learned
+    assert dict(zip(kinfilter.Filter.bone_names, performer.model.bone_lengths_m)) == learned.bone_lengths_m
+    assert learned.bone_lengths_m != kinfilter.Filter("kinect_v2", learn=False).bone_lengths_m  # they were learned
     assert (performer.height_m, performer.height_source) == (learned.height.height_m, learned.height.source)
     assert repr(performer.config) == repr(CONFIG.core())
 
@@ -65,16 +65,16 @@ def test_the_trunk_references_are_the_performers_saved_loaded_and_used(tmp_path)
     # A stream starts from them, and goes back to them on reset.
     loaded = kinfilter.load_performer(path)
     assert _references(loaded.trunk_references) == references
-    fixed = kinfilter.Filter("kinect_v2", loaded.config, learned.bone_lengths, learn=False)
+    fixed = kinfilter.Filter("kinect_v2", loaded.config, learned.bone_lengths_m, learn=False)
     assert _references(fixed.trunk_references)[0][1] == 0.0
     # Used: a filter that knows the trunk's references from the first frame judges the recording's
     # first second otherwise than one that learns them, and ends with the same (frozen) ones.
     first = slice(0, 30)
-    with_references = loaded.filter_sequence(recording.positions[first], recording.confidence[first],
-                                             recording.timestamps[first])
-    learning = fixed.filter_sequence(recording.positions[first], recording.confidence[first],
-                                     recording.timestamps[first])
-    assert not np.array_equal(with_references.positions, learning.positions)
+    with_references = loaded.filter_sequence(recording.positions_m[first], recording.confidence[first],
+                                             recording.timestamps_s[first])
+    learning = fixed.filter_sequence(recording.positions_m[first], recording.confidence[first],
+                                     recording.timestamps_s[first])
+    assert not np.array_equal(with_references.positions_m, learning.positions_m)
     assert _references(loaded.trunk_references) == references
     loaded.reset()
     assert _references(loaded.trunk_references) == references
@@ -114,17 +114,17 @@ def test_cpp_filter_from_the_performer_gives_pythons_poses(tmp_path):
     cpp = _core.PoseFilter(_core.profile(performer.profile), performer.model, performer.config)
     python = kinfilter.load_performer(tmp_path / "p.toml")
     compared = 0
-    for positions, confidence, t_s in zip(recording.positions, recording.confidence, recording.timestamps):
+    for positions, confidence, t_s in zip(recording.positions_m, recording.confidence, recording.timestamps_s):
         expected, got = python.update(positions, confidence, t_s), cpp.update(positions, confidence, t_s)
         assert (expected is None) == (not got)
         if expected is not None:
-            np.testing.assert_allclose(got[0].positions, expected.positions, atol=1e-9, rtol=0)
+            np.testing.assert_allclose(got[0].positions_m, expected.positions_m, atol=1e-9, rtol=0)
             np.testing.assert_array_equal(got[0].flags, expected.flags)
             compared += 1
-    assert compared == len(recording.timestamps) - 2  # the cubic spline's two frames of delay
+    assert compared == len(recording.timestamps_s) - 2  # the cubic spline's two frames of delay
     rest = python.flush()
-    np.testing.assert_allclose(np.array([p.positions for p in cpp.flush()]), rest.positions, atol=1e-9, rtol=0)
-    assert len(rest.timestamps) == 2
+    np.testing.assert_allclose(np.array([p.positions_m for p in cpp.flush()]), rest.positions_m, atol=1e-9, rtol=0)
+    assert len(rest.timestamps_s) == 2
 
 
 def _line_of(text: str, start: str) -> int:
@@ -176,9 +176,9 @@ def test_calibrate_body_learns_the_named_body_of_a_file_of_several(tmp_path, cap
         assert main(["calibrate", str(several), "--out", str(out), "--body", str(body)]) == 0
         recording = kinfilter.read(several, body_id=body)
         learned = kinfilter.Filter(recording.profile)
-        learned.filter_sequence(recording.positions, recording.confidence, recording.timestamps)
+        learned.filter_sequence(recording.positions_m, recording.confidence, recording.timestamps_s)
         lengths[body] = _core.load_performer(str(out)).model.bone_lengths_m
-        assert dict(zip(kinfilter.Filter.bone_names, lengths[body])) == learned.bone_lengths
+        assert dict(zip(kinfilter.Filter.bone_names, lengths[body])) == learned.bone_lengths_m
     assert lengths[1] != lengths[2]  # two performers, each learned from its own body
 
 

@@ -29,27 +29,27 @@ DISTRUSTED = int(_core.JointFlag.distrusted)
 
 def check_pose_properties(profile_name, inputs, traj, model, rotation_frame_is_output=False):
     """At the input rate: each pose has the bone lengths the model had at its frame
-    (``traj.bone_lengths``, learned or fixed) and the model's limits. With
+    (``traj.bone_lengths_m``, learned or fixed) and the model's limits. With
     ``rotation_frame_is_output`` (the "paper" placement, which leaves the shoulders and hips where
     they were), the reported rotation is also recomputed here from the output positions."""
     profile = _core.profile(profile_name)
-    assert traj.positions.shape[1:] == inputs.shape[1:]
-    assert np.isfinite(traj.positions).all()
-    assert np.isfinite(traj.joint_angles).all()
+    assert traj.positions_m.shape[1:] == inputs.shape[1:]
+    assert np.isfinite(traj.positions_m).all()
+    assert np.isfinite(traj.joint_angles_rad).all()
     for limb_index, limb in enumerate(profile.limbs):
-        upper = traj.positions[:, limb.middle] - traj.positions[:, limb.root]
-        lower = traj.positions[:, limb.end] - traj.positions[:, limb.middle]
-        np.testing.assert_allclose(np.linalg.norm(upper, axis=1), traj.bone_lengths[:, 2 * limb_index],
+        upper = traj.positions_m[:, limb.middle] - traj.positions_m[:, limb.root]
+        lower = traj.positions_m[:, limb.end] - traj.positions_m[:, limb.middle]
+        np.testing.assert_allclose(np.linalg.norm(upper, axis=1), traj.bone_lengths_m[:, 2 * limb_index],
                                    atol=LENGTH_TOLERANCE_M)
-        np.testing.assert_allclose(np.linalg.norm(lower, axis=1), traj.bone_lengths[:, 2 * limb_index + 1],
+        np.testing.assert_allclose(np.linalg.norm(lower, axis=1), traj.bone_lengths_m[:, 2 * limb_index + 1],
                                    atol=LENGTH_TOLERANCE_M)
         limits = model.limits(_core.Limb(limb_index))
-        plane, elevation, rotation, flexion = traj.joint_angles[:, 4 * limb_index:4 * limb_index + 4].T
+        plane, elevation, rotation, flexion = traj.joint_angles_rad[:, 4 * limb_index:4 * limb_index + 4].T
         # Recomputed here from the output positions: flexion needs no frame, and elevation only
         # the trunk's axis, which the model does not move.
         cos_flexion = np.einsum("ij,ij->i", upper, lower) / np.linalg.norm(upper, axis=1) / np.linalg.norm(lower, axis=1)
         np.testing.assert_allclose(np.cos(flexion), cos_flexion, atol=1e-7)
-        up = traj.positions[:, profile.neck] - traj.positions[:, profile.pelvis]
+        up = traj.positions_m[:, profile.neck] - traj.positions_m[:, profile.pelvis]
         up_norm = np.linalg.norm(up, axis=1, keepdims=True)
         # A trunk never observed has no axis; the core then takes the camera's y as up.
         up = np.where(up_norm > 1e-9, up / np.maximum(up_norm, 1e-300), [0.0, 1.0, 0.0])
@@ -66,7 +66,7 @@ def check_pose_properties(profile_name, inputs, traj, model, rotation_frame_is_o
         assert (-rotation <= external + ANGLE_TOLERANCE_RAD).all()
         if rotation_frame_is_output:
             bent = flexion > 1e-3  # a stretched limb has no rotation to recompute
-            recomputed = axial_rotation(profile, limb_index, traj.positions)
+            recomputed = axial_rotation(profile, limb_index, traj.positions_m)
             np.testing.assert_allclose(np.exp(1j * rotation[bent]), np.exp(1j * recomputed[bent]), atol=1e-7)
 
 
@@ -115,7 +115,7 @@ def test_every_azure_frame_with_its_real_confidence(placement, azure_recording):
     f = kinfilter.Filter("azure_kinect", config={"placement": placement})
     traj = f.filter_sequence(positions, confidence, timestamps)
     check_pose_properties("azure_kinect", positions, traj, f._core.model)
-    np.testing.assert_array_equal(traj.timestamps, timestamps)
+    np.testing.assert_array_equal(traj.timestamps_s, timestamps)
     # The hands drop to NONE for dozens of frames: those are held, never observed; the model holds
     # others it distrusted.
     wrist = _core.profile("azure_kinect").joint_index("WRIST_LEFT")
@@ -157,7 +157,7 @@ def test_flags_account_for_every_change(keraal_positions):
     # the joints the model distrusted are held, but for shoulders, which go toward their learned
     # place instead, and the neck and head, which go back between the shoulders.
     traj = kinfilter.Filter("kinect_v2").filter_sequence(keraal_positions)
-    moved = np.linalg.norm(traj.positions - keraal_positions, axis=2) > 1e-9
+    moved = np.linalg.norm(traj.positions_m - keraal_positions, axis=2) > 1e-9
     np.testing.assert_array_equal(moved, (traj.flags & CORRECTED) != 0)
     profile = _core.profile("kinect_v2")
     repaired = np.zeros(traj.flags.shape[1], bool)
@@ -167,7 +167,7 @@ def test_flags_account_for_every_change(keraal_positions):
     for placement in ("fit", "paper"):
         config = dict(ALGORITHM_1, placement=placement)
         traj = kinfilter.Filter("kinect_v2", config=config).filter_sequence(keraal_positions)
-        moved = np.linalg.norm(traj.positions - keraal_positions, axis=2) > 1e-9
+        moved = np.linalg.norm(traj.positions_m - keraal_positions, axis=2) > 1e-9
         np.testing.assert_array_equal(moved, (traj.flags & CORRECTED) != 0)
         assert not (traj.flags & HELD).any()
     profile = _core.profile("kinect_v2")
@@ -190,9 +190,9 @@ def test_paper_elbows_move_no_farther_than_the_kinematics_force(keraal_positions
     profile = f.profile
     for limb_index in (0, 1):
         limb = profile.limbs[limb_index]
-        l1, l2 = traj.bone_lengths[:, 2 * limb_index], traj.bone_lengths[:, 2 * limb_index + 1]
-        s = traj.positions[:, limb.root]
-        w = traj.positions[:, limb.end]
+        l1, l2 = traj.bone_lengths_m[:, 2 * limb_index], traj.bone_lengths_m[:, 2 * limb_index + 1]
+        s = traj.positions_m[:, limb.root]
+        w = traj.positions_m[:, limb.end]
         raw_elbow = keraal_positions[:, limb.middle]
         d = np.linalg.norm(w - s, axis=1)
         n = (w - s) / d[:, None]
@@ -203,7 +203,7 @@ def test_paper_elbows_move_no_farther_than_the_kinematics_force(keraal_positions
         axial = np.einsum("ij,ij->i", v, n)
         radial = np.linalg.norm(v - axial[:, None] * n, axis=1)
         forced = np.hypot(axial, radial - radius)
-        moved = np.linalg.norm(traj.positions[:, limb.middle] - raw_elbow, axis=1)
+        moved = np.linalg.norm(traj.positions_m[:, limb.middle] - raw_elbow, axis=1)
         free = (traj.flags[:, limb.middle] & (LIMITED | COLLISION)) == 0
         assert free.any()
         np.testing.assert_array_less(moved[free], forced[free] + 1e-6)
@@ -232,7 +232,7 @@ def test_random_frames_resampled_between_keyframes(sequence, placement, interpol
     config = {"placement": placement, "interpolation": interpolation, "output_rate_hz": rate_hz}
     f = kinfilter.Filter("kinect_v2", config=config, learn=False)
     traj = f.filter_sequence(positions, confidence)
-    samples = len(traj.timestamps)
+    samples = len(traj.timestamps_s)
     fixed = np.tile(f._core.model.bone_lengths_m, (samples, 1))
-    resampled = kinfilter.Trajectory(traj.positions, traj.joint_angles, traj.flags, traj.timestamps, fixed, None)
+    resampled = kinfilter.Trajectory(traj.positions_m, traj.joint_angles_rad, traj.flags, traj.timestamps_s, fixed, None)
     check_pose_properties("kinect_v2", np.zeros((samples, 25, 3)), resampled, f._core.model)

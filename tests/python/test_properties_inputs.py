@@ -76,9 +76,9 @@ def test_every_output_format_reads_back_to_the_filtered_poses(sequence, name):
             return
         back = kinfilter.read(kinfilter.write(Path(folder) / f"out.{name}", traj, "kinect_v2"))
     assert back.profile == "kinect_v2"
-    np.testing.assert_allclose(back.positions, traj.positions, atol=READ_BACK_M, rtol=0)
-    start = traj.timestamps[0] if name in ("bvh", "c3d") else 0.0  # these store a rate, not times
-    np.testing.assert_allclose(back.timestamps, traj.timestamps - start, atol=1e-3)
+    np.testing.assert_allclose(back.positions_m, traj.positions_m, atol=READ_BACK_M, rtol=0)
+    start = traj.timestamps_s[0] if name in ("bvh", "c3d") else 0.0  # these store a rate, not times
+    np.testing.assert_allclose(back.timestamps_s, traj.timestamps_s - start, atol=1e-3)
 
 
 @functools.lru_cache(maxsize=None)
@@ -117,8 +117,8 @@ def test_a_damaged_file_reads_or_is_refused_naming_it(name, data):
         except ValueError as error:
             assert "damaged" in str(error), str(error)
             return
-    assert back.positions.ndim == 3 and back.positions.shape[1:] == (len(back.joint_names), 3)
-    assert back.confidence.shape == back.positions.shape[:2] == (len(back.timestamps), len(back.joint_names))
+    assert back.positions_m.ndim == 3 and back.positions_m.shape[1:] == (len(back.joint_names), 3)
+    assert back.confidence.shape == back.positions_m.shape[:2] == (len(back.timestamps_s), len(back.joint_names))
 
 
 @budget(20)
@@ -132,6 +132,6 @@ def test_kinfilter_filter_writes_what_filter_sequence_gives(sequence, name):
         out = Path(folder) / f"out.{name}"
         assert main(["filter", str(source), "--out", str(out)]) == 0
         recording = kinfilter.read(source)
-        want = kinfilter.Filter("kinect_v2").filter_sequence(recording.positions, recording.confidence,
-                                                             recording.timestamps)
-        np.testing.assert_allclose(kinfilter.read(out).positions, want.positions, atol=READ_BACK_M, rtol=0)
+        want = kinfilter.Filter("kinect_v2").filter_sequence(recording.positions_m, recording.confidence,
+                                                             recording.timestamps_s)
+        np.testing.assert_allclose(kinfilter.read(out).positions_m, want.positions_m, atol=READ_BACK_M, rtol=0)

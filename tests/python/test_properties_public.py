@@ -52,16 +52,16 @@ def stream(f, positions, confidence):
     poses = [f.update(p, c, k * PERIOD_S) for k, (p, c) in enumerate(zip(positions, confidence))]
     tail = f.flush()
     poses = [p for p in poses if p is not None]
-    return (np.concatenate([np.array([p.positions for p in poses]).reshape(-1, 25, 3), tail.positions]),
+    return (np.concatenate([np.array([p.positions_m for p in poses]).reshape(-1, 25, 3), tail.positions_m]),
             np.concatenate([np.array([p.flags for p in poses]).reshape(-1, 25), tail.flags]),
-            np.concatenate([[p.t_s for p in poses], tail.timestamps]))
+            np.concatenate([[p.t_s for p in poses], tail.timestamps_s]))
 
 
 def assert_same_trajectory(got, want):
-    np.testing.assert_array_equal(got.positions, want.positions)
-    np.testing.assert_array_equal(got.joint_angles, want.joint_angles)
+    np.testing.assert_array_equal(got.positions_m, want.positions_m)
+    np.testing.assert_array_equal(got.joint_angles_rad, want.joint_angles_rad)
     np.testing.assert_array_equal(got.flags, want.flags)
-    np.testing.assert_array_equal(got.timestamps, want.timestamps)
+    np.testing.assert_array_equal(got.timestamps_s, want.timestamps_s)
 
 
 def assert_valid(inputs, traj):
@@ -82,9 +82,9 @@ def test_streaming_update_gives_filter_sequences_valid_poses(sequence, placement
                                                                   np.arange(len(positions)) * PERIOD_S)
     assert_valid(positions, batch)
     streamed_positions, streamed_flags, streamed_t = stream(kinfilter.Filter("kinect_v2", config), positions, confidence)
-    np.testing.assert_array_equal(streamed_positions, batch.positions)
+    np.testing.assert_array_equal(streamed_positions, batch.positions_m)
     np.testing.assert_array_equal(streamed_flags, batch.flags)
-    np.testing.assert_array_equal(streamed_t, batch.timestamps)
+    np.testing.assert_array_equal(streamed_t, batch.timestamps_s)
 
 
 # Each kind of bad argument to Filter.update, and the name its error must start with. A value
@@ -148,9 +148,9 @@ def test_a_rejected_update_names_its_argument_and_changes_nothing(sequence, data
             a, b = (g.update(positions[k], confidence[k], k * PERIOD_S) for g in (f, fresh))
             assert (a is None) == (b is None)
             if a is not None:
-                np.testing.assert_array_equal(a.positions, b.positions)
+                np.testing.assert_array_equal(a.positions_m, b.positions_m)
     assert_same_trajectory(f.flush(), fresh.flush())
-    assert f.bone_lengths == fresh.bone_lengths
+    assert f.bone_lengths_m == fresh.bone_lengths_m
 
 
 @budget(100)
@@ -209,8 +209,8 @@ def test_multi_filter_streaming_gives_filter_sequences_valid_poses(crowd):
     assert sorted(streamed) == sorted(batch)
     for body_id, traj in batch.items():
         poses = streamed[body_id]
-        np.testing.assert_array_equal(np.array([p.positions for p in poses]), traj.positions)
-        np.testing.assert_array_equal(np.array([p.t_s for p in poses]), traj.timestamps)
+        np.testing.assert_array_equal(np.array([p.positions_m for p in poses]), traj.positions_m)
+        np.testing.assert_array_equal(np.array([p.t_s for p in poses]), traj.timestamps_s)
         seen = np.array([p for bodies in frames for i, p, _ in bodies if i == body_id])
         assert_valid(seen, traj)
 
@@ -264,7 +264,7 @@ def test_a_rejected_multi_frame_names_the_body_and_changes_nothing(crowd, data):
         collect(want, fresh.update(frames[k], timestamps[k]))
         assert sorted(got) == sorted(want)
         for body_id in want:
-            np.testing.assert_array_equal([p.positions for p in got[body_id]], [p.positions for p in want[body_id]])
+            np.testing.assert_array_equal([p.positions_m for p in got[body_id]], [p.positions_m for p in want[body_id]])
 
 
 # The limb learner ----------------------------------------------------------------------------

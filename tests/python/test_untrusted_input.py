@@ -16,7 +16,7 @@ from conftest import keraal_kinect_path
 @pytest.fixture(scope="module")
 def frames():
     """(40, 25, 3) Kinect v2 frames in metres of a real KERAAL trial."""
-    return kinfilter.read(keraal_kinect_path("CTK")).positions[:40].copy()
+    return kinfilter.read(keraal_kinect_path("CTK")).positions_m[:40].copy()
 
 
 # A joint with one bad coordinate, in y or z as well as in x: the core judged only the first
@@ -29,10 +29,10 @@ def test_one_bad_coordinate_never_reaches_the_output(frames, axis, bad):
     streamed = kinfilter.Filter("kinect_v2")
     poses = [streamed.update(frame, t_s=k / 30.0) for k, frame in enumerate(spoiled)]
     tail = streamed.flush()
-    out = np.concatenate([np.array([p.positions for p in poses if p is not None]), tail.positions])
+    out = np.concatenate([np.array([p.positions_m for p in poses if p is not None]), tail.positions_m])
     assert np.isfinite(out).all()
     batch = kinfilter.Filter("kinect_v2").filter_sequence(spoiled)
-    assert np.isfinite(batch.positions).all()
+    assert np.isfinite(batch.positions_m).all()
     # The spoiled hand is not taken for observed while it is spoiled.
     observed = (batch.flags[5:30, 7] & int(_core.JointFlag.observed)) != 0
     assert not observed.any()
@@ -52,8 +52,8 @@ def test_a_first_frame_in_other_units_is_refused_and_changes_nothing(frames, sca
         a, b = f.update(frame, t_s=k / 30.0), fresh.update(frame, t_s=k / 30.0)
         assert (a is None) == (b is None)
         if a is not None:
-            np.testing.assert_array_equal(a.positions, b.positions)
-    assert f.bone_lengths == fresh.bone_lengths
+            np.testing.assert_array_equal(a.positions_m, b.positions_m)
+    assert f.bone_lengths_m == fresh.bone_lengths_m
 
 
 def test_a_long_gap_at_an_output_rate_gives_bounded_poses(frames):
@@ -62,11 +62,11 @@ def test_a_long_gap_at_an_output_rate_gives_bounded_poses(frames):
     t[20:] += 1000.0  # a 1000 s gap: filled, it was 100,000 poses
     traj = f.filter_sequence(frames, timestamps=t)
     span_s = (t[19] - t[0]) + (t[-1] - t[20])
-    assert len(traj.timestamps) <= span_s * 100.0 + 2  # each side's samples, nothing between
-    assert np.isfinite(traj.positions).all()
-    assert not ((traj.timestamps > t[19]) & (traj.timestamps < t[20])).any()
+    assert len(traj.timestamps_s) <= span_s * 100.0 + 2  # each side's samples, nothing between
+    assert np.isfinite(traj.positions_m).all()
+    assert not ((traj.timestamps_s > t[19]) & (traj.timestamps_s < t[20])).any()
     # Each side on its own clock: the stream after the gap starts at its first frame.
-    assert t[20] in traj.timestamps
+    assert t[20] in traj.timestamps_s
 
 
 def test_max_gap_s_is_a_knob_with_a_range():
@@ -118,8 +118,8 @@ def test_degenerate_frames_warn_nothing(frames, frame):
     f = kinfilter.Filter("kinect_v2")
     for k, positions in enumerate(sequence):
         f.update(positions, t_s=k / 30.0)
-    assert np.isfinite(f.flush().positions).all()
-    assert np.isfinite(kinfilter.Filter("kinect_v2").filter_sequence(sequence).positions).all()
+    assert np.isfinite(f.flush().positions_m).all()
+    assert np.isfinite(kinfilter.Filter("kinect_v2").filter_sequence(sequence).positions_m).all()
 
 
 def test_a_failed_eval_run_leaves_no_report_folder_it_made(tmp_path):

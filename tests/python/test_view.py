@@ -56,9 +56,9 @@ def test_azure_raw_and_filtered_skeletons_hold_every_frame_at_the_trajectorys_po
     temporal, _ = azure_rrd
     recording = kinfilter.read(AZURE)
     filtered = kinfilter.Filter("azure_kinect").filter_sequence(
-        recording.positions, recording.confidence, recording.timestamps)
-    frames = len(recording.timestamps)
-    for stream, positions in (("raw", recording.positions), ("filtered", filtered.positions)):
+        recording.positions_m, recording.confidence, recording.timestamps_s)
+    frames = len(recording.timestamps_s)
+    for stream, positions in (("raw", recording.positions_m), ("filtered", filtered.positions_m)):
         logged_frames, logged = stacked(temporal[f"/skeleton/{stream}"]["Points3D:positions"])
         np.testing.assert_array_equal(logged_frames, np.arange(frames))
         assert logged.shape == (frames, 32, 3)
@@ -85,7 +85,7 @@ def test_joints_are_coloured_by_confidence_raw_and_by_flag_filtered(azure_rrd):
     temporal, _ = azure_rrd
     recording = kinfilter.read(AZURE)
     filtered = kinfilter.Filter("azure_kinect").filter_sequence(
-        recording.positions, recording.confidence, recording.timestamps)
+        recording.positions_m, recording.confidence, recording.timestamps_s)
 
     def rgb(entity):
         packed = stacked(temporal[entity]["Points3D:colors"])[1].astype(np.uint32)
@@ -127,18 +127,18 @@ def test_time_series_of_bone_lengths_joint_angles_and_flags_share_the_frames(azu
     temporal, _ = azure_rrd
     recording = kinfilter.read(AZURE)
     filtered = kinfilter.Filter("azure_kinect").filter_sequence(
-        recording.positions, recording.confidence, recording.timestamps)
-    frames = np.arange(len(recording.timestamps))
+        recording.positions_m, recording.confidence, recording.timestamps_s)
+    frames = np.arange(len(recording.timestamps_s))
     for stream in ("raw", "filtered"):
         for bone in _core.bone_names():
             logged_frames, _ = stacked(temporal[f"/series/bone_length/{bone}/{stream}"]["Scalars:scalars"])
             np.testing.assert_array_equal(logged_frames, frames)
     # The filtered forearm is the model's: its logged length is the learned bone length.
     _, forearm = stacked(temporal["/series/bone_length/forearm_left/filtered"]["Scalars:scalars"])
-    np.testing.assert_allclose(forearm[:, 0], filtered.bone_lengths[:, 1], atol=1e-6)
+    np.testing.assert_allclose(forearm[:, 0], filtered.bone_lengths_m[:, 1], atol=1e-6)
     for index, angle in enumerate(_core.joint_angle_names()):
         _, degrees = stacked(temporal[f"/series/joint_angle_deg/{angle}"]["Scalars:scalars"])
-        np.testing.assert_allclose(degrees[:, 0], np.degrees(filtered.joint_angles[:, index]), atol=1e-9)
+        np.testing.assert_allclose(degrees[:, 0], np.degrees(filtered.joint_angles_rad[:, index]), atol=1e-9)
     _, held = stacked(temporal["/series/flags/held"]["Scalars:scalars"])
     np.testing.assert_array_equal(held[:, 0], ((filtered.flags & int(_core.JointFlag.held)) != 0).sum(axis=1))
 
@@ -154,7 +154,7 @@ def test_without_a_display_view_saves_the_raw_skeleton_beside_the_working_folder
     temporal, static = read_rrd(saved)
     assert "/skeleton/filtered" not in temporal
     frames, positions = stacked(temporal["/skeleton/raw"]["Points3D:positions"])
-    expected = kinfilter.read(trial).positions
+    expected = kinfilter.read(trial).positions_m
     np.testing.assert_array_equal(frames, np.arange(len(expected)))
     np.testing.assert_allclose(positions, expected, rtol=0, atol=POSITION_TOLERANCE_M)
     assert list(static["/skeleton/raw"]["Points3D:labels"]) == list(_core.profile("kinect_v2").joint_names)
@@ -173,8 +173,8 @@ def test_view_body_shows_the_named_body_of_a_file_of_several(tmp_path, monkeypat
         assert f"saved {saved.name}" in capsys.readouterr().out
         frames, positions = stacked(read_rrd(saved)[0]["/skeleton/raw"]["Points3D:positions"])
         expected = kinfilter.read(several, body_id=body)
-        np.testing.assert_array_equal(frames, np.arange(len(expected.timestamps)))
-        np.testing.assert_allclose(positions, expected.positions, rtol=0, atol=POSITION_TOLERANCE_M)
+        np.testing.assert_array_equal(frames, np.arange(len(expected.timestamps_s)))
+        np.testing.assert_allclose(positions, expected.positions_m, rtol=0, atol=POSITION_TOLERANCE_M)
 
 
 def test_a_recording_with_no_tracker_skeleton_is_an_error_naming_it(tmp_path, capsys):
@@ -197,23 +197,23 @@ def test_frames_logged_one_at_a_time_land_where_a_sequence_does(tmp_path):
     layout = Layout(stream, _core.profile("azure_kinect"))
     poses = []
     for k in range(12):
-        layout.log_frame("raw", k, recording.timestamps[k], recording.positions[k], confidence=recording.confidence[k])
-        pose = f.update(recording.positions[k], recording.confidence[k], recording.timestamps[k])
+        layout.log_frame("raw", k, recording.timestamps_s[k], recording.positions_m[k], confidence=recording.confidence[k])
+        pose = f.update(recording.positions_m[k], recording.confidence[k], recording.timestamps_s[k])
         if pose is not None:
             poses.append(pose)
             # The pose is the frame the spline's delay released: its own time says which.
-            frame = int(np.flatnonzero(recording.timestamps == pose.t_s)[0])
-            layout.log_frame("filtered", frame, pose.t_s, pose.positions, flags=pose.flags,
-                             joint_angles=pose.joint_angles)
+            frame = int(np.flatnonzero(recording.timestamps_s == pose.t_s)[0])
+            layout.log_frame("filtered", frame, pose.t_s, pose.positions_m, flags=pose.flags,
+                             joint_angles=pose.joint_angles_rad)
     stream.flush()
     stream.disconnect()
     temporal, _ = read_rrd(tmp_path / "live.rrd")
     frames, raw = stacked(temporal["/skeleton/raw"]["Points3D:positions"])
     np.testing.assert_array_equal(frames, np.arange(12))
-    np.testing.assert_allclose(raw, recording.positions[:12], rtol=0, atol=POSITION_TOLERANCE_M)
+    np.testing.assert_allclose(raw, recording.positions_m[:12], rtol=0, atol=POSITION_TOLERANCE_M)
     frames, out = stacked(temporal["/skeleton/filtered"]["Points3D:positions"])
     np.testing.assert_array_equal(frames, np.arange(len(poses)))  # the delay: 2 frames behind
-    np.testing.assert_allclose(out, [p.positions for p in poses], rtol=0, atol=POSITION_TOLERANCE_M)
+    np.testing.assert_allclose(out, [p.positions_m for p in poses], rtol=0, atol=POSITION_TOLERANCE_M)
     assert "/series/flags/held" in temporal and "/series/joint_angle_deg/elbow_left_flexion" in temporal
 
 
@@ -233,12 +233,12 @@ def test_self_collision_shapes_follow_the_filtered_limbs(tmp_path):
     temporal, _ = read_rrd(out)
     recording = kinfilter.read(AZURE)
     filtered = kinfilter.Filter("azure_kinect").filter_sequence(
-        recording.positions, recording.confidence, recording.timestamps)
+        recording.positions_m, recording.confidence, recording.timestamps_s)
     shapes = "/skeleton/filtered/shapes"
     frames, spheres = stacked(temporal[f"{shapes}/spheres"]["Ellipsoids3D:centers"])
-    np.testing.assert_array_equal(frames, np.arange(len(recording.timestamps)))
+    np.testing.assert_array_equal(frames, np.arange(len(recording.timestamps_s)))
     names = list(_core.profile("azure_kinect").joint_names)
-    head = filtered.positions[:, names.index("HEAD")]
+    head = filtered.positions_m[:, names.index("HEAD")]
     np.testing.assert_allclose(spheres[:, 0], head, atol=POSITION_TOLERANCE_M)
     # Capsules in segment order: the left forearm is the second; it starts at the elbow and,
     # being the model's length, ends at the wrist.
@@ -246,7 +246,7 @@ def test_self_collision_shapes_follow_the_filtered_limbs(tmp_path):
     _, quaternions = stacked(temporal[f"{shapes}/capsules"]["Capsules3D:quaternions"])
     _, lengths = stacked(temporal[f"{shapes}/capsules"]["Capsules3D:lengths"])
     assert starts.shape[1] == 10  # upper arms, forearms, hands, thighs, shanks
-    elbow, wrist = (filtered.positions[:, names.index(j)] for j in ("ELBOW_LEFT", "WRIST_LEFT"))
+    elbow, wrist = (filtered.positions_m[:, names.index(j)] for j in ("ELBOW_LEFT", "WRIST_LEFT"))
     np.testing.assert_allclose(starts[:, 1], elbow, atol=POSITION_TOLERANCE_M)
     axis = Rotation.from_quat(quaternions[:, 1]).apply([0.0, 0.0, 1.0])
     # The end is built from a float32 quaternion and length as well: a few float32 roundings.
@@ -268,4 +268,4 @@ def test_filter_view_saves_the_same_layout_beside_the_output(tmp_path, azure_rrd
         _, expected = stacked(viewed[f"/skeleton/{stream}"]["Points3D:positions"])
         np.testing.assert_array_equal(logged, expected)
     np.testing.assert_allclose(stacked(temporal["/skeleton/filtered"]["Points3D:positions"])[1],
-                               kinfilter.read(out).positions, rtol=0, atol=POSITION_TOLERANCE_M)
+                               kinfilter.read(out).positions_m, rtol=0, atol=POSITION_TOLERANCE_M)

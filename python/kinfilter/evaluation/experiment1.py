@@ -149,19 +149,19 @@ def run(
         raise ValueError(f"streams: expected a 'raw' stream to align on, got {sorted(streams)}")
     names = tuple(tracker.joint_names)
     joints = [j for j in truth.joints if j in names]
-    raw_joints = {j: streams["raw"].positions[:, names.index(j)] for j in joints}
+    raw_joints = {j: streams["raw"].positions_m[:, names.index(j)] for j in joints}
     progress(f"alignment ({alignment_method}): space and time, on the raw stream")
     # Both fits use the arm joints the comparison is about: the trackers' hips sit centimetres
     # off the anatomical centres and would tilt the fit.
     correlation_joints = [j for j in ARM_JOINTS if j in truth.joints]
     arm_truth = {j: truth.joints[j] for j in correlation_joints}
-    chosen = alignment_module.align(tracker.timestamps, raw_joints, truth.timestamps, arm_truth,
+    chosen = alignment_module.align(tracker.timestamps_s, raw_joints, truth.timestamps_s, arm_truth,
                                     correlation_joints, method=alignment_method)
     other_method = "paper" if alignment_method == "fit" else "fit"
-    other = alignment_module.align(tracker.timestamps, raw_joints, truth.timestamps, arm_truth,
+    other = alignment_module.align(tracker.timestamps_s, raw_joints, truth.timestamps_s, arm_truth,
                                    correlation_joints, method=other_method)
-    t_ref = truth.timestamps
-    aligned = {name: chosen.to_reference(tracker.timestamps, s.positions, t_ref) for name, s in streams.items()}
+    t_ref = truth.timestamps_s
+    aligned = {name: chosen.to_reference(tracker.timestamps_s, s.positions_m, t_ref) for name, s in streams.items()}
 
     errors = {name: error_table(positions, names, truth.joints) for name, positions in aligned.items()}
 
@@ -180,7 +180,7 @@ def run(
         bone_table[name] = {}
         limb_errors[name] = {}
         for bone, pair in bones.items():
-            length = lengths(stream.positions, list(names), pair)
+            length = lengths(stream.positions_m, list(names), pair)
             late = length[learned_from:][np.isfinite(length[learned_from:])]
             entry = BoneLength(float(np.nanmean(length) * 1e3), float(np.nanstd(length) * 1e3),
                                float(late.std() * 1e3) if late.size else float("nan"),
@@ -195,19 +195,19 @@ def run(
     truth_stack = np.stack([truth.joints[j] for j in joints], axis=1)
     truth_acceleration = _acceleration(t_ref, low_pass(t_ref, truth_stack, GROUND_TRUTH_ACCELERATION_CUTOFF_HZ))
     jitter, lag = {}, {}
-    raw_moved = alignment_module.apply_transform(chosen.transform, streams["raw"].positions)
+    raw_moved = alignment_module.apply_transform(chosen.transform, streams["raw"].positions_m)
     arm_columns = [names.index(j) for j in correlation_joints]
-    raw_reference = alignment_module.resample(tracker.timestamps, raw_moved[:, arm_columns], t_ref + chosen.shift_s)
+    raw_reference = alignment_module.resample(tracker.timestamps_s, raw_moved[:, arm_columns], t_ref + chosen.shift_s)
     start, stop, step = LAG_SEARCH_S
     candidates = np.arange(round(start / step), round(stop / step) + 1) * step
     for name, stream in streams.items():
         stack = aligned[name][:, [names.index(j) for j in joints]]
         error = np.linalg.norm(_acceleration(t_ref, stack) - truth_acceleration, axis=2)
         jitter[name] = float(np.nanmean(error))
-        moved = alignment_module.apply_transform(chosen.transform, stream.positions)[:, arm_columns]
+        moved = alignment_module.apply_transform(chosen.transform, stream.positions_m)[:, arm_columns]
 
         def sample(times, moved=moved):
-            shifted = alignment_module.resample(tracker.timestamps, moved, times)
+            shifted = alignment_module.resample(tracker.timestamps_s, moved, times)
             return {j: shifted[:, i] for i, j in enumerate(correlation_joints)}
 
         shift, _, _ = alignment_module.best_shift(
@@ -217,7 +217,7 @@ def run(
         lag[name] = float(shift * 1e3)
 
     metrics = Experiment1Metrics(
-        frames=FrameCounts(int(len(tracker.timestamps)), int(len(t_ref))),
+        frames=FrameCounts(int(len(tracker.timestamps_s)), int(len(t_ref))),
         streams={name: {j: e.error for j, e in table.items()} for name, table in errors.items()},
         frames_compared={j: errors["raw"][j].frames for j in joints},
         offset_removed_mean_cm={name: {j: e.offset_removed_mean_cm for j, e in table.items()}
@@ -225,13 +225,13 @@ def run(
         descriptions={name: s.description for name, s in streams.items()},
         alignment=AlignmentMetrics(chosen.method, chosen.residual_m, chosen.shift_s, chosen.correlation, chosen.joint_shifts_s,
                                    OtherAlignment(other.method, other.residual_m, other.shift_s)),
-        warnings=tuple(_warnings(chosen.residual_m, tracker.timestamps, t_ref)),
+        warnings=tuple(_warnings(chosen.residual_m, tracker.timestamps_s, t_ref)),
         score_residuals_mm={j: r * 1e3 for j, r in truth.residuals_m.items()},
         score_rejected=tuple(truth.rejected),
         bone_lengths=bone_table,
         limb_length_errors_mm=limb_errors,
         jitter_acceleration_error_m_s2=jitter,
         lag_ms=lag,
-        cost_us_per_frame={name: s.cost_s * 1e6 / len(tracker.timestamps) for name, s in streams.items()},
+        cost_us_per_frame={name: s.cost_s * 1e6 / len(tracker.timestamps_s) for name, s in streams.items()},
     )
-    return Experiment1(metrics, chosen, truth, streams, aligned, tracker.timestamps, names)
+    return Experiment1(metrics, chosen, truth, streams, aligned, tracker.timestamps_s, names)

@@ -54,7 +54,7 @@ def trial_figures(result, name: str, trial, simulated_streams, out_dir: Path) ->
     figures = {}
     figure, axes = _figure()
     elbow, wrist = bones["forearm_right"]
-    axes.plot(t, experiment1.lengths(result.streams["raw"].positions, names, (elbow, wrist)) * 1e3,
+    axes.plot(t, experiment1.lengths(result.streams["raw"].positions_m, names, (elbow, wrist)) * 1e3,
               lw=0.8, label="raw Kinect v2")
     bone = list(bones).index("forearm_right")
     for stream in ("fixed_lengths", DEFAULT_STREAM):
@@ -63,13 +63,13 @@ def trial_figures(result, name: str, trial, simulated_streams, out_dir: Path) ->
     truth = result.truth.joints
     if elbow in truth and wrist in truth:
         length = np.linalg.norm(truth[wrist] - truth[elbow], axis=1) * 1e3
-        axes.plot(result.truth.timestamps + result.alignment.shift_s, length, lw=0.8, color="k", label="ground truth (SCoRE)")
+        axes.plot(result.truth.timestamps_s + result.alignment.shift_s, length, lw=0.8, color="k", label="ground truth (SCoRE)")
     figures["fig6"] = _save(figure, axes, out_dir / "fig6_forearm_right.png",
                             f"Right forearm length, KERAAL {name} (Fig. 6)", "time (s)", "length (mm)")
 
     figure, axes = _figure()
     camera = result.alignment.transform[:3, 3]
-    t_ref = result.truth.timestamps
+    t_ref = result.truth.timestamps_s
     joint = "WristLeft" if "WristLeft" in truth else next(j for j in experiment2.HANDS + experiment2.ELBOWS if j in truth)
     axes.plot(t_ref, experiment2.camera_distances(truth[joint], camera), color="k", lw=1.2, label=f"{joint}, ground truth")
     for stream in ("raw", DEFAULT_STREAM):
@@ -127,7 +127,7 @@ def telling_frames(result, stream: str = DEFAULT_STREAM) -> List[TellingFrame]:
     moved[~np.isfinite(moved)] = -np.inf
     worst = int(np.argmax(frame_error))
     most, joint = np.unravel_index(int(np.argmax(moved)), moved.shape)
-    t = result.truth.timestamps
+    t = result.truth.timestamps_s
     return [
         TellingFrame(worst, None, f"worst raw frame (t = {t[worst]:.2f} s): raw arm joints\n"
                                   f"{frame_error[worst] * 1e3:.0f} mm from the ground truth on average"),
@@ -186,7 +186,7 @@ def _arm_trajectories_figure(result, path: Path, trial: str, stream: str = DEFAU
     names = list(result.joint_names)
     right, away, up = _view_axes(result)
     truth = result.truth.joints
-    t = result.truth.timestamps
+    t = result.truth.timestamps_s
     figure = _canvas((11, 9))
     axes = figure.subplots(3, 2, sharex=True)
     for column, side in enumerate(("Right", "Left")):
@@ -215,15 +215,15 @@ def _arm_trajectories_figure(result, path: Path, trial: str, stream: str = DEFAU
 
 def camera_distance_figure(path: Path, trial, streams, title: str) -> Path:
     names = list(trial.clean.joint_names)
-    t = trial.clean.timestamps
+    t = trial.clean.timestamps_s
     hand = names.index("WristLeft")
     figure, axes = _figure()
-    axes.plot(t, np.linalg.norm(trial.clean.positions[:, hand], axis=1), color="k", lw=1.2, label="clean")
+    axes.plot(t, np.linalg.norm(trial.clean.positions_m[:, hand], axis=1), color="k", lw=1.2, label="clean")
     for stream in ("raw", DEFAULT_STREAM, "fixed_lengths"):
         if stream in streams:
-            axes.plot(t, np.linalg.norm(streams[stream].positions[:, hand], axis=1), lw=0.9,
+            axes.plot(t, np.linalg.norm(streams[stream].positions_m[:, hand], axis=1), lw=0.9,
                       label="simulated tracker" if stream == "raw" else stream)
-    torso = np.mean([trial.clean.positions[:, names.index(j)] for j in experiment2.TORSO_JOINTS], axis=0)
+    torso = np.mean([trial.clean.positions_m[:, names.index(j)] for j in experiment2.TORSO_JOINTS], axis=0)
     axes.plot(t, np.linalg.norm(torso, axis=1), ls="--", color="gray", label="torso (clean)")
     hidden = trial.events["hidden"][:, hand]
     if hidden.any():

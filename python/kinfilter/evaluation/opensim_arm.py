@@ -48,7 +48,7 @@ class ArmIK:
         self._osim = opensim
         self._recording = recording
         self._columns = {n: names.index(n) for n in TORSO + ARM}
-        x = recording.positions
+        x = recording.positions_m
         complete = np.isfinite(x[:, list(self._columns.values())]).all(axis=(1, 2))
         if not complete.any():
             raise ValueError("recording: no frame has every joint of OpenSim's arm model")
@@ -94,7 +94,7 @@ class ArmIK:
         table = opensim.TimeSeriesTableVec3()
         labels = list(TORSO + ARM)
         table.setColumnLabels(labels)
-        for k, t_s in enumerate(recording.timestamps):
+        for k, t_s in enumerate(recording.timestamps_s):
             row = opensim.RowVectorVec3(len(labels))
             for i, name in enumerate(labels):
                 row[i] = vec(x[k, self._columns[name]])  # NaN: a missing marker, which IK leaves out
@@ -107,8 +107,8 @@ class ArmIK:
     def run(self) -> tuple:
         """One pass: (positions (T, J, 3) with the model's right arm, per-frame ns of ``track``).
         Assembling the model at the first frame is setup, not timed."""
-        t = self._recording.timestamps
-        out = np.array(self._recording.positions, dtype=np.float64)
+        t = self._recording.timestamps_s
+        out = np.array(self._recording.positions_m, dtype=np.float64)
         markers = self._model.getMarkerSet()
         frame_ns: List[float] = []
         self._state.setTime(float(t[0]))

@@ -54,10 +54,10 @@ def rotation_matrices(quaternions_xyzw: np.ndarray) -> np.ndarray:
 
 @dataclasses.dataclass(frozen=True)
 class JointCentre:
-    """positions (T, 3) m (NaN where a segment is missing); local_a_m, local_b_m the centre in
+    """positions_m (T, 3) m (NaN where a segment is missing); local_a_m, local_b_m the centre in
     each segment's frame; residual_m the RMS distance between the segments' estimates."""
 
-    positions: np.ndarray
+    positions_m: np.ndarray
     local_a_m: np.ndarray
     local_b_m: np.ndarray
     residual_m: float
@@ -97,7 +97,7 @@ class GroundTruth:
     joints: Dict[str, np.ndarray]
     residuals_m: Dict[str, float]
     rejected: Tuple[str, ...]
-    timestamps: np.ndarray
+    timestamps_s: np.ndarray
 
 
 def ground_truth(targets: Recording, max_residual_m: float = MAX_RESIDUAL_M) -> GroundTruth:
@@ -110,11 +110,11 @@ def ground_truth(targets: Recording, max_residual_m: float = MAX_RESIDUAL_M) -> 
     for joint, (a, b) in JOINT_TARGETS.items():
         if a not in index or b not in index:
             raise KeyError(f"targets: expected targets {a!r} and {b!r}; known: {list(targets.joint_names)}")
-        fit = fit_joint_centre(rotations[:, index[a]], targets.positions[:, index[a]],
-                               rotations[:, index[b]], targets.positions[:, index[b]])
+        fit = fit_joint_centre(rotations[:, index[a]], targets.positions_m[:, index[a]],
+                               rotations[:, index[b]], targets.positions_m[:, index[b]])
         residuals[joint] = fit.residual_m
         if fit.residual_m <= max_residual_m:
-            joints[joint] = fit.positions
+            joints[joint] = fit.positions_m
         else:
             rejected.append(joint)
-    return GroundTruth(joints, residuals, tuple(rejected), targets.timestamps)
+    return GroundTruth(joints, residuals, tuple(rejected), targets.timestamps_s)

@@ -82,7 +82,7 @@ def cmu_clean(bvh: Recording, distance_m: float = 3.0, camera_height_m: float = 
         raise ValueError(f"bvh: expected a recording in the kinect_v2 layout (a CMU BVH read by kinfilter.read), "
                          f"got profile {bvh.profile!r}")
     profile = _core.profile("kinect_v2")
-    positions = bvh.positions
+    positions = bvh.positions_m
     pelvis = positions[:, profile.pelvis]
     walk = pelvis[-1] - pelvis[0]
     walk[1] = 0.0
@@ -94,7 +94,7 @@ def cmu_clean(bvh: Recording, distance_m: float = 3.0, camera_height_m: float = 
     camera[1] = camera_height_m
     target = np.array([middle[0], camera_height_m, middle[2]])
     return Recording(camera_view(positions, camera, target), np.ones(positions.shape[:2]),
-                     bvh.timestamps, "kinect_v2", tuple(profile.joint_names))
+                     bvh.timestamps_s, "kinect_v2", tuple(profile.joint_names))
 
 
 STANDING_POSE = Path(__file__).with_name("standing_kinect_v2.csv")
@@ -139,7 +139,7 @@ def synthetic_clean(duration_s: float = 12.0, rate_hz: float = 30.0) -> Recordin
     names = list(rest.joint_names)
     index = {n: i for i, n in enumerate(names)}
     t = np.arange(int(round(duration_s * rate_hz))) / rate_hz
-    x = np.repeat(rest.positions, len(t), axis=0)
+    x = np.repeat(rest.positions_m, len(t), axis=0)
     right, up, toward_camera = np.eye(3)[0], np.eye(3)[1], -np.eye(3)[2]
     for side, sign, phase in (("Left", -1.0, 0.0), ("Right", 1.0, np.pi)):
         arm = [index[f"{p}{side}"] for p in ("Elbow",) + _HAND]
@@ -196,10 +196,10 @@ def simulate(clean: Recording, settings: FailureSettings = FailureSettings(), so
     rng = np.random.default_rng(settings.seed)
     names = list(clean.joint_names)
     index = {n: i for i, n in enumerate(names)}
-    x = clean.positions.copy()
+    x = clean.positions_m.copy()
     confidence = np.ones(x.shape[:2])
     frames = len(x)
-    period_s = float(np.median(np.diff(clean.timestamps)))
+    period_s = float(np.median(np.diff(clean.timestamps_s)))
     events = {m: np.zeros(x.shape[:2], bool) for m in
               ("hidden", "hand_noise", "held_object", "dropped", "elbow_wobble", "swapped")}
 
@@ -221,7 +221,7 @@ def simulate(clean: Recording, settings: FailureSettings = FailureSettings(), so
     for side in _SIDES:
         hand = [index[f"{p}{side}"] for p in _HAND]
         elbow, wrist, shoulder = (index[f"{p}{side}"] for p in ("Elbow", "Wrist", "Shoulder"))
-        forearm = clean.positions[:, wrist] - clean.positions[:, elbow]
+        forearm = clean.positions_m[:, wrist] - clean.positions_m[:, elbow]
         forearm /= np.linalg.norm(forearm, axis=1, keepdims=True)
         # Objects held for 1-2 s at a time, on this side for ``held_object_share`` of the frames.
         span = (max(1, int(1.0 / period_s)), max(1, int(2.0 / period_s)))
@@ -231,7 +231,7 @@ def simulate(clean: Recording, settings: FailureSettings = FailureSettings(), so
             events["held_object"][start:stop, hand] = True
         x[:, hand] += _smooth_noise(rng, (frames, 3), settings.hand_noise_m)[:, None]
         events["hand_noise"][:, hand] = True
-        upper = clean.positions[:, elbow] - clean.positions[:, shoulder]
+        upper = clean.positions_m[:, elbow] - clean.positions_m[:, shoulder]
         flexion = np.arccos(np.clip(np.sum(upper * forearm, 1) / np.linalg.norm(upper, axis=1), -1, 1))
         near_straight = np.clip(1.0 - flexion / settings.wobble_below_flexion_rad, 0.0, 1.0)
         wobble = _smooth_noise(rng, (frames, 3), settings.wobble_m, 3)
@@ -255,7 +255,7 @@ def simulate(clean: Recording, settings: FailureSettings = FailureSettings(), so
         confidence[start:stop, joint] = 0.0
         events["dropped"][start:stop, joint] = True
 
-    tracked = dataclasses.replace(clean, positions=x, confidence=confidence)
+    tracked = dataclasses.replace(clean, positions_m=x, confidence=confidence)
     return SimulatedTrial(clean, tracked, events, source)
 
 
@@ -267,7 +267,7 @@ def keraal_clean(result) -> Recording:
     from scipy.signal import butter, filtfilt
 
     names = list(result.joint_names)
-    t = result.truth.timestamps
+    t = result.truth.timestamps_s
     kinect = result.aligned["raw"]
     ok = np.isfinite(kinect).all(axis=(1, 2))
     for joint in result.truth.joints.values():
@@ -302,7 +302,7 @@ def evaluate(trial: SimulatedTrial, progress: Callable[[str], None] = lambda mes
                   "head": ("Head", experiment2.THETA_HEAD_M)}
     groups = {"hands": list(experiment2.HANDS), "elbows": list(experiment2.ELBOWS)}
     labelled = groups["hands"] + groups["elbows"]
-    truth_labels = {r: experiment2.label_joints(trial.clean.positions, names, camera, ref, theta, labelled)
+    truth_labels = {r: experiment2.label_joints(trial.clean.positions_m, names, camera, ref, theta, labelled)
                     for r, (ref, theta) in references.items()}
     hidden_labels = {r: {j: np.where(trial.events["hidden"][:, names.index(j)], labels[j], -1) for j in labelled}
                      for r, labels in truth_labels.items()}
@@ -310,22 +310,22 @@ def evaluate(trial: SimulatedTrial, progress: Callable[[str], None] = lambda mes
     errors, shares, bone_sd = {}, {}, {}
     # Every stream is scored over the same frames: those where each of them has the joint (the
     # simulated tracker has none where it dropped it).
-    common = {joint: np.logical_and.reduce([np.isfinite(s.positions[:, names.index(joint)]).all(axis=1)
+    common = {joint: np.logical_and.reduce([np.isfinite(s.positions_m[:, names.index(joint)]).all(axis=1)
                                             for s in streams.values()]) for joint in joints}
     for name, stream in streams.items():
         errors[name] = {}
         for joint in joints:
             j = names.index(joint)
-            gap = np.linalg.norm(stream.positions[common[joint], j] - trial.clean.positions[common[joint], j], axis=1)
+            gap = np.linalg.norm(stream.positions_m[common[joint], j] - trial.clean.positions_m[common[joint], j], axis=1)
             errors[name][joint] = JointError(float(gap.mean() * 100), float(gap.std() * 100))
         by_reference = {}
         for r, (ref, theta) in references.items():
-            labels = experiment2.label_joints(stream.positions, names, camera, ref, theta, labelled)
+            labels = experiment2.label_joints(stream.positions_m, names, camera, ref, theta, labelled)
             by_reference[r] = experiment2.share_correct(truth_labels[r], labels, groups)
             by_reference[f"{r}_hidden_frames"] = experiment2.share_correct(hidden_labels[r], labels, groups)
         shares[name] = SimulatedShares(**by_reference)
         bone_sd[name] = {
-            b: float(np.nanstd(lengths(stream.positions, names, pair)) * 1e3) for b, pair in bones.items() if b.startswith(("upper", "fore"))}
-    metrics = SimulatedMetrics(trial.source, int(len(trial.clean.timestamps)),
+            b: float(np.nanstd(lengths(stream.positions_m, names, pair)) * 1e3) for b, pair in bones.items() if b.startswith(("upper", "fore"))}
+    metrics = SimulatedMetrics(trial.source, int(len(trial.clean.timestamps_s)),
                                {m: int(v.any(axis=1).sum()) for m, v in trial.events.items()}, errors, shares, bone_sd)
     return metrics, streams

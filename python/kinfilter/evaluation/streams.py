@@ -19,11 +19,11 @@ DEFAULT_PLACEMENT = _core.FilterConfig().placement.name
 
 @dataclasses.dataclass(frozen=True)
 class Stream:
-    """positions (T, J, 3) m at the input's timestamps; bone_lengths_m (T, 8) the model's
+    """positions_m (T, J, 3) m at the input's timestamps; bone_lengths_m (T, 8) the model's
     per-frame bone lengths (None for streams without a model); description one line for the
     reports; cost_s the wall time the whole recording took (0 for the raw stream)."""
 
-    positions: np.ndarray
+    positions_m: np.ndarray
     bone_lengths_m: Optional[np.ndarray]
     description: str
     cost_s: float = 0.0
@@ -40,14 +40,14 @@ def kinfilter_stream(recording: Recording, learn: bool, placement: Optional[str]
         config["placement"] = placement
     model = Filter(recording.profile, config=config, bone_lengths=bone_lengths, learn=learn)
     start = time.perf_counter()
-    trajectory = model.filter_sequence(recording.positions, recording.confidence, recording.timestamps)
+    trajectory = model.filter_sequence(recording.positions_m, recording.confidence, recording.timestamps_s)
     cost_s = time.perf_counter() - start
     lengths = ("lengths learned online (Algorithm 2)" if learn else
                "Contini's lengths of the default height" if bone_lengths is None else "lengths given")
     changed = "".join(f", {k} {v}" for k, v in sorted((overrides or {}).items()) if k != "placement")
     return Stream(
-        trajectory.positions,
-        np.asarray(trajectory.bone_lengths),
+        trajectory.positions_m,
+        np.asarray(trajectory.bone_lengths_m),
         f"kinfilter, {lengths}, placement {model.config.placement}{changed}",
         cost_s,
     )
@@ -70,13 +70,13 @@ def kinfilter_variants() -> Dict[str, Tuple[bool, Optional[str], dict]]:
 
 def all_streams(recording: Recording, progress: Callable[[str], None] = lambda message: None) -> Dict[str, Stream]:
     """raw, kinfilter's streams (``kinfilter_variants``) and the peers, all on the same input."""
-    streams = {"raw": Stream(recording.positions, None, "the tracker's own joints")}
+    streams = {"raw": Stream(recording.positions_m, None, "the tracker's own joints")}
     for name, (learn, placement, overrides) in kinfilter_variants().items():
         progress(f"filtering: {name}")
         streams[name] = kinfilter_stream(recording, learn, placement, overrides)
     progress("filtering: peers")
     for name, peer in peers.PEERS.items():
         start = time.perf_counter()
-        positions = peer.run(recording.positions, recording.timestamps)
+        positions = peer.run(recording.positions_m, recording.timestamps_s)
         streams[name] = Stream(positions, None, peer.description, time.perf_counter() - start)
     return streams

@@ -170,9 +170,9 @@ def write(path: Union[str, Path], trajectory, profile: str, format: Optional[str
     name = output_format(path, format)
     check_profile_name(profile)
     joints = _core.profile(profile).joint_count
-    if trajectory.positions.ndim != 3 or trajectory.positions.shape[1:] != (joints, 3):
+    if trajectory.positions_m.ndim != 3 or trajectory.positions_m.shape[1:] != (joints, 3):
         raise ValueError(f"trajectory: expected positions (T, {joints}, 3) of profile {profile!r}, "
-                         f"got {trajectory.positions.shape}")
+                         f"got {trajectory.positions_m.shape}")
     temporary = temporary_path(path)
     try:
         WRITERS[name](temporary, trajectory, profile)

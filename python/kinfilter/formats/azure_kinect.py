@@ -66,9 +66,9 @@ def read_azure_kinect_csv(path: Path, body_id: Optional[int] = None) -> Recordin
     if len(bad):
         raise file_error(path, "timestamps must increase", frame=int(bad[0]) + 1)
     return Recording(
-        positions=xyz / 1000.0,
+        positions_m=xyz / 1000.0,
         confidence=level_map[levels.astype(int)],
-        timestamps=timestamps,
+        timestamps_s=timestamps,
         profile="azure_kinect",
         joint_names=tuple(names),
     )
@@ -116,9 +116,9 @@ def read_azure_kinect_json(path: Path, body_id: Optional[int] = None) -> Recordi
         raise file_error(path, "timestamp_usec must increase", frame=int(bad[0]))
     p = np.array(positions)
     return Recording(
-        positions=np.where(np.isfinite(p), p, np.nan),
+        positions_m=np.where(np.isfinite(p), p, np.nan),
         confidence=np.isfinite(p).all(axis=2).astype(np.float64),
-        timestamps=t,
+        timestamps_s=t,
         profile="azure_kinect",
         joint_names=tuple(names),
         orientations=np.array(orientations) if len(orientations) == len(positions) else None,

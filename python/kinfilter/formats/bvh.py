@@ -123,9 +123,9 @@ def read_bvh(path: Path, unit_m: Optional[float] = None, mapped: bool = True) ->
         note = (f"BVH unit taken as {unit_name} ({unit_m:g} m) from the skeleton's size; "
                 f"pass unit_m= if it is another")
     recording = Recording(
-        positions=positions * unit_m,
+        positions_m=positions * unit_m,
         confidence=np.ones((frames, len(names))),
-        timestamps=np.arange(frames) * frame_time_s,
+        timestamps_s=np.arange(frames) * frame_time_s,
         profile=None,
         joint_names=tuple(names),
         note=note,
@@ -213,12 +213,12 @@ def write_bvh(path: Path, trajectory, profile_name: str) -> None:
     names = list(profile.joint_names)
     tree = HIERARCHIES[profile_name]
     children: Dict[str, List[str]] = {j: [c for c, p in tree if p == j] for j, _ in tree}
-    if trajectory.bone_lengths is None:
+    if trajectory.bone_lengths_m is None:
         raise ValueError("trajectory: a BVH's rest pose needs the learned bone lengths, which "
                          "filter_sequence's trajectory has (flush's has none)")
-    p = trajectory.positions
+    p = trajectory.positions_m
     frames = len(p)
-    bone_lengths_m = trajectory.bone_lengths[-1]
+    bone_lengths_m = trajectory.bone_lengths_m[-1]
     # The trunk's left-right line fixes each frame's twist about its bone.
     left_hip, right_hip = profile.limbs[_core.Limb.leg_left].root, profile.limbs[_core.Limb.leg_right].root
     side = p[:, left_hip] - p[:, right_hip]
@@ -259,7 +259,7 @@ def write_bvh(path: Path, trajectory, profile_name: str) -> None:
             translation, local = p[:, j], bvh_world[joint]
         columns += [translation, _euler_zxy_deg(local)]
     motion = np.concatenate(columns, axis=1)
-    frame_time_s = constant_interval_s(trajectory.timestamps, "BVH")
+    frame_time_s = constant_interval_s(trajectory.timestamps_s, "BVH")
     with open(path, "w", encoding="utf-8") as out:
         out.write("HIERARCHY\n")
         stack: List[str] = []

@@ -51,9 +51,9 @@ def read_c3d(path: Path) -> Recording:
     positions[invalid] = np.nan
     frames = positions.shape[0]
     return map_onto_profile(Recording(
-        positions=np.ascontiguousarray(positions),
+        positions_m=np.ascontiguousarray(positions),
         confidence=np.where(np.isfinite(positions).all(axis=2), 1.0, 0.0),
-        timestamps=np.arange(frames) / rate_hz,
+        timestamps_s=np.arange(frames) / rate_hz,
         profile=None,
         joint_names=tuple(labels),
     ))
@@ -98,12 +98,12 @@ def _check_size(path: Path) -> None:
 def write_c3d(path: Path, trajectory, profile_name: str) -> None:
     ezc3d = _ezc3d()
     names = list(_core.profile(profile_name).joint_names)
-    interval = constant_interval_s(trajectory.timestamps, "C3D")
+    interval = constant_interval_s(trajectory.timestamps_s, "C3D")
     c3d = ezc3d.c3d()
     c3d["parameters"]["POINT"]["RATE"]["value"] = [1.0 / interval]
     c3d["parameters"]["POINT"]["LABELS"]["value"] = tuple(names)
     c3d["parameters"]["POINT"]["UNITS"]["value"] = ["mm"]
-    points = np.ones((4, len(names), len(trajectory.timestamps)))
-    points[:3] = trajectory.positions.transpose(2, 1, 0) * 1000.0
+    points = np.ones((4, len(names), len(trajectory.timestamps_s)))
+    points[:3] = trajectory.positions_m.transpose(2, 1, 0) * 1000.0
     c3d["data"]["points"] = points
     c3d.write(str(path))

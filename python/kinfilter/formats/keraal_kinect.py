@@ -25,9 +25,9 @@ def read_keraal_kinect(path: Path) -> Recording:
     rows = _core.read_keraal_kinect_table(str(path)).reshape(-1, joints, 7)
     frames = len(rows)
     return Recording(
-        positions=np.ascontiguousarray(rows[:, :, :3]),
+        positions_m=np.ascontiguousarray(rows[:, :, :3]),
         confidence=np.ones((frames, joints)),
-        timestamps=np.arange(frames) / KINECT_RATE_HZ,
+        timestamps_s=np.arange(frames) / KINECT_RATE_HZ,
         profile="kinect_v2",
         joint_names=tuple(profile.joint_names),
         orientations=np.ascontiguousarray(rows[:, :, 3:]),

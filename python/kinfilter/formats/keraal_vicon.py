@@ -34,9 +34,9 @@ def read_keraal_vicon(path: Path) -> Recording:
     positions[lost] = np.nan
     quaternions = np.where(lost[..., None], np.nan, quaternions / np.where(norms > 0, norms, 1.0))
     return Recording(
-        positions=np.ascontiguousarray(positions),
+        positions_m=np.ascontiguousarray(positions),
         confidence=(~lost).astype(np.float64),
-        timestamps=np.arange(frames) / VICON_RATE_HZ,
+        timestamps_s=np.arange(frames) / VICON_RATE_HZ,
         profile=None,
         joint_names=TARGET_NAMES,
         orientations=np.ascontiguousarray(quaternions),

@@ -36,9 +36,9 @@ def csv_header(joint_names) -> List[str]:
 
 def write_csv(path: Path, trajectory, profile_name: str) -> None:
     names = _core.profile(profile_name).joint_names
-    frames = len(trajectory.timestamps)
-    table = np.concatenate([trajectory.timestamps[:, None], trajectory.positions.reshape(frames, -1),
-                            trajectory.flags.astype(np.float64), trajectory.joint_angles], axis=1)
+    frames = len(trajectory.timestamps_s)
+    table = np.concatenate([trajectory.timestamps_s[:, None], trajectory.positions_m.reshape(frames, -1),
+                            trajectory.flags.astype(np.float64), trajectory.joint_angles_rad], axis=1)
     flag_columns = slice(1 + 3 * len(names), 1 + 4 * len(names))
     formats = ["%.6f"] * table.shape[1]
     formats[flag_columns] = ["%d"] * len(names)
@@ -61,12 +61,12 @@ def read_csv(path: Path) -> Recording:
 
 
 def write_npz(path: Path, trajectory, profile_name: str) -> None:
-    arrays = dict(timestamps=trajectory.timestamps, positions=trajectory.positions, flags=trajectory.flags,
-                  joint_angles=trajectory.joint_angles, profile=np.array(profile_name),
+    arrays = dict(timestamps=trajectory.timestamps_s, positions=trajectory.positions_m, flags=trajectory.flags,
+                  joint_angles=trajectory.joint_angles_rad, profile=np.array(profile_name),
                   joint_names=np.array(_core.profile(profile_name).joint_names),
                   joint_angle_names=np.array(_core.joint_angle_names()), bone_names=np.array(_core.bone_names()))
-    if trajectory.bone_lengths is not None:  # flush's trajectory has none
-        arrays["bone_lengths"] = trajectory.bone_lengths
+    if trajectory.bone_lengths_m is not None:  # flush's trajectory has none
+        arrays["bone_lengths"] = trajectory.bone_lengths_m
     with open(path, "wb") as out:
         np.savez_compressed(out, **arrays)
 
@@ -91,11 +91,11 @@ def write_json(path: Path, trajectory, profile_name: str) -> None:
         "joint_names": names,
         "joint_angle_names": list(_core.joint_angle_names()),
         "bone_names": list(_core.bone_names()),
-        "timestamps_s": np.round(trajectory.timestamps, 9).tolist(),
-        "positions_m": np.round(trajectory.positions, 7).tolist(),
+        "timestamps_s": np.round(trajectory.timestamps_s, 9).tolist(),
+        "positions_m": np.round(trajectory.positions_m, 7).tolist(),
         "flags": trajectory.flags.tolist(),
-        "joint_angles_rad": np.round(trajectory.joint_angles, 7).tolist(),
-        "bone_lengths_m": None if trajectory.bone_lengths is None else np.round(trajectory.bone_lengths, 7).tolist(),
+        "joint_angles_rad": np.round(trajectory.joint_angles_rad, 7).tolist(),
+        "bone_lengths_m": None if trajectory.bone_lengths_m is None else np.round(trajectory.bone_lengths_m, 7).tolist(),
     }
     with open(path, "w", encoding="utf-8") as out:
         json.dump(document, out, separators=(",", ":"))
@@ -124,9 +124,9 @@ def _recording(path: Path, timestamps: np.ndarray, positions: np.ndarray, names)
     if len(bad):
         raise file_error(path, "timestamps must be finite and increase", frame=int(bad[0]))
     return map_onto_profile(Recording(
-        positions=np.ascontiguousarray(positions, dtype=np.float64),
+        positions_m=np.ascontiguousarray(positions, dtype=np.float64),
         confidence=np.where(np.isfinite(positions).all(axis=2), 1.0, 0.0),
-        timestamps=np.asarray(timestamps, dtype=np.float64),
+        timestamps_s=np.asarray(timestamps, dtype=np.float64),
         profile=None,
         joint_names=tuple(str(n) for n in names),
     ))

@@ -12,6 +12,7 @@ from typing import Iterable, List, Optional, Sequence, Tuple
 import numpy as np
 
 from kinfilter import _core
+from kinfilter._renamed import renamed
 from kinfilter.filter import time_span
 
 
@@ -19,9 +20,9 @@ from kinfilter.filter import time_span
 class Recording:
     """One recorded sequence.
 
-    positions: (T, J, 3) metres; NaN where a joint is missing.
+    positions_m: (T, J, 3) metres; NaN where a joint is missing.
     confidence: (T, J) in [0, 1] (1 where the format stores none).
-    timestamps: (T,) seconds, increasing.
+    timestamps_s: (T,) seconds, increasing.
     profile: the kinfilter skeleton profile of the layout, or None for data no tracker made
         (motion-capture skeletons and rigid-body targets no mapping fits).
     joint_names: (J,) names, in the order of the second axis.
@@ -31,23 +32,26 @@ class Recording:
         applied), one sentence each; empty when it assumed nothing.
     """
 
-    positions: np.ndarray
+    positions_m: np.ndarray
     confidence: np.ndarray
-    timestamps: np.ndarray
+    timestamps_s: np.ndarray
     profile: Optional[str]
     joint_names: Tuple[str, ...]
     orientations: Optional[np.ndarray] = None
     note: str = ""
 
+    positions = renamed("positions", "positions_m")
+    timestamps = renamed("timestamps", "timestamps_s")
+
     def __repr__(self) -> str:  # a summary: the arrays' numbers would fill the screen
-        return (f"Recording({self.profile or 'no profile'}, {len(self.timestamps)} frames x "
-                f"{len(self.joint_names)} joints, {time_span(self.timestamps)})")
+        return (f"Recording({self.profile or 'no profile'}, {len(self.timestamps_s)} frames x "
+                f"{len(self.joint_names)} joints, {time_span(self.timestamps_s)})")
 
     def joint(self, name: str) -> np.ndarray:
         """(T, 3) positions of one joint by name; KeyError naming the known joints."""
         if name not in self.joint_names:
             raise KeyError(f"joint {name!r} is not in this recording; known: {list(self.joint_names)}")
-        return self.positions[:, self.joint_names.index(name)]
+        return self.positions_m[:, self.joint_names.index(name)]
 
     def profile_for(self, given: Optional[str]) -> str:
         """The profile to filter with: the file's, or ``given`` (``--profile``) when the file does

@@ -101,9 +101,9 @@ def map_onto_profile(recording: Recording) -> Recording:
 
 def _select(recording: Recording, profile_name: str, index, note: str) -> Recording:
     return Recording(
-        positions=np.ascontiguousarray(recording.positions[:, index]),
+        positions_m=np.ascontiguousarray(recording.positions_m[:, index]),
         confidence=np.ascontiguousarray(recording.confidence[:, index]),
-        timestamps=recording.timestamps,
+        timestamps_s=recording.timestamps_s,
         profile=profile_name,
         joint_names=tuple(_core.profile(profile_name).joint_names),
         orientations=None if recording.orientations is None else recording.orientations[:, index],

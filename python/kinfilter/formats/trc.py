@@ -19,10 +19,10 @@ _HEADER_LINES = 5
 
 def write_trc(path: Path, trajectory, profile_name: str) -> None:
     names = list(_core.profile(profile_name).joint_names)
-    frames = len(trajectory.timestamps)
-    rate_hz = 1.0 / constant_interval_s(trajectory.timestamps, "TRC")
-    table = np.concatenate([np.arange(1, frames + 1)[:, None], trajectory.timestamps[:, None],
-                            trajectory.positions.reshape(frames, -1) * 1000.0], axis=1)
+    frames = len(trajectory.timestamps_s)
+    rate_hz = 1.0 / constant_interval_s(trajectory.timestamps_s, "TRC")
+    table = np.concatenate([np.arange(1, frames + 1)[:, None], trajectory.timestamps_s[:, None],
+                            trajectory.positions_m.reshape(frames, -1) * 1000.0], axis=1)
     with open(path, "w", encoding="utf-8", newline="") as out:
         out.write(f"PathFileType\t4\t(X/Y/Z)\t{final_name(path)}\n")
         out.write("DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n")
@@ -58,9 +58,9 @@ def read_trc(path: Path) -> Recording:
                          frame=int(bad[0]) if len(bad) else None)
     positions = table[:, 2:].reshape(frames, markers, 3) * unit_m
     return map_onto_profile(Recording(
-        positions=np.ascontiguousarray(positions),
+        positions_m=np.ascontiguousarray(positions),
         confidence=np.where(np.isfinite(positions).all(axis=2), 1.0, 0.0),
-        timestamps=np.ascontiguousarray(timestamps),
+        timestamps_s=np.ascontiguousarray(timestamps),
         profile=None,
         joint_names=tuple(names),
     ))
