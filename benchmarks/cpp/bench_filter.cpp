@@ -96,8 +96,8 @@ void arm_ik(benchmark::State& state) {
     p.preferred_middle = Vec3(f.row(arm.middle).transpose());
     p.proximal_length_m = 0.30;
     p.distal_length_m = 0.24;
-    p.frame.out = -Vec3::UnitX();
-    p.frame.fwd = -Vec3::UnitZ();
+    p.axes.out = -Vec3::UnitX();
+    p.axes.fwd = -Vec3::UnitZ();
     benchmark::DoNotOptimize(solve_limb(p, limits));
     if (++i == frames.size()) i = 0;
   }

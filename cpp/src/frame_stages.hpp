@@ -32,11 +32,11 @@ void stage_placement(const FrameContext&, StreamState&, FrameWork&);
 void stage_followers(const FrameContext&, StreamState&, FrameWork&);
 void stage_corrected(const FrameContext&, StreamState&, FrameWork&);
 
-/// Each limb's side frame (up, forward, out) of a pose's trunk, by limb index.
-struct SideFrames {
-  SideFrame side[kLimbCount];
+/// Each limb's side axes (up, forward, out) of a pose's trunk, by limb index.
+struct LimbSideAxes {
+  SideAxes side[kLimbCount];
 };
-SideFrames side_frames(const SkeletonProfile& profile, const PositionsMatrix& positions);
+LimbSideAxes limb_side_axes(const SkeletonProfile& profile, const PositionsMatrix& positions);
 
 /// The model stage of one pose (a solved keyframe, a smoothed one, an interpolated one): the
 /// limbs of `gated`, weighted by `weight` in `fit`, placed by `placement` with the lengths,

@@ -33,15 +33,15 @@ Vec3 any_perpendicular(const Vec3& n) {
 // fails a limit skips the remaining atan2s. The elevation's test comes first, before the distal
 // bone is read: on ELK about half the candidates fail a limit, nearly all of them that one.
 struct AngleSteps {
-  Vec3 u, f;  // proximal and distal bone directions in the side frame (f from with_distal)
-  AngleSteps(const SideFrame& frame, const Vec3& root, const Vec3& middle)
-      : u(frame.local(middle - root).normalized()) {}
-  AngleSteps(const SideFrame& frame, const Vec3& root, const Vec3& middle, const Vec3& end)
-      : AngleSteps(frame, root, middle) {
-    with_distal(frame, middle, end);
+  Vec3 u, f;  // proximal and distal bone directions in the side axes (f from with_distal)
+  AngleSteps(const SideAxes& axes, const Vec3& root, const Vec3& middle)
+      : u(axes.local(middle - root).normalized()) {}
+  AngleSteps(const SideAxes& axes, const Vec3& root, const Vec3& middle, const Vec3& end)
+      : AngleSteps(axes, root, middle) {
+    with_distal(axes, middle, end);
   }
-  void with_distal(const SideFrame& frame, const Vec3& middle, const Vec3& end) {
-    f = frame.local(end - middle).normalized();
+  void with_distal(const SideAxes& axes, const Vec3& middle, const Vec3& end) {
+    f = axes.local(end - middle).normalized();
   }
   // atan2 forms keep full precision near 0 and pi, where acos loses half the digits.
   double flexion() const { return arc_tangent(u.cross(f).norm(), u.dot(f)); }
@@ -77,10 +77,10 @@ bool rotation_within(const LimbLimits& limits, const LimbAngles& a) {
 // The angles of the chain when within_limits holds for them, else empty: within_limits' tests,
 // the elevation's first, each angle computed when its test comes (the answer is the same in any
 // order).
-std::optional<LimbAngles> angles_within_limits(const LimbLimits& limits, const SideFrame& frame,
+std::optional<LimbAngles> angles_within_limits(const LimbLimits& limits, const SideAxes& axes,
                                                bool arm, const Vec3& root, const Vec3& middle,
                                                const Vec3& end) {
-  AngleSteps steps(frame, root, middle);
+  AngleSteps steps(axes, root, middle);
   LimbAngles a;
   a.elevation_rad = steps.elevation();
   a.elevation_plane_rad = steps.elevation_plane();
@@ -88,7 +88,7 @@ std::optional<LimbAngles> angles_within_limits(const LimbLimits& limits, const S
       !limits.elevation_allowed(a.elevation_plane_rad, a.elevation_rad, steps.u.x(), steps.u.z())) {
     return std::nullopt;
   }
-  steps.with_distal(frame, middle, end);
+  steps.with_distal(axes, middle, end);
   a.flexion_rad = steps.flexion();
   if (!std::isfinite(a.flexion_rad) || a.flexion_rad > limits.max_flexion_rad + 1e-9) return std::nullopt;
   a.rotation_rad = steps.rotation(arm);
@@ -185,7 +185,7 @@ class ChainSearch {
   }
 
   std::optional<Evaluated> evaluate_at(const Vec3& middle, const Vec3& end) const {
-    const std::optional<LimbAngles> a = angles_within_limits(limits_, p_.frame, p_.arm, p_.root, middle, end);
+    const std::optional<LimbAngles> a = angles_within_limits(limits_, p_.axes, p_.arm, p_.root, middle, end);
     if (!a) return std::nullopt;
     if (extra_ && !extra_(p_.root, middle, end)) return std::nullopt;
     return Evaluated{middle, *a};
@@ -195,7 +195,7 @@ class ChainSearch {
   std::pair<double, double> swivel_of(const Circle& c, const Vec3& n, const std::optional<Vec3>& preferred) const {
     // Candidate directions for the middle joint, best first: the preferred point, the previous
     // model middle joint, and the limb's neutral bend (elbow down, knee forward).
-    const Vec3 neutral = -p_.frame.up + (p_.arm ? -0.3 : 0.3) * p_.frame.fwd;
+    const Vec3 neutral = -p_.axes.up + (p_.arm ? -0.3 : 0.3) * p_.axes.fwd;
     for (const Vec3& v : {preferred ? Vec3(*preferred - c.center) : Vec3::Zero(),
                           p_.previous_middle_from_root
                               ? Vec3(p_.root + *p_.previous_middle_from_root - c.center)
@@ -218,7 +218,7 @@ class ChainSearch {
 };
 
 // The shell of end effectors solve_limb's last search tries: kShellDirections directions on a
-// Fibonacci sphere (an even spread, whatever the limb's frame), each at kShellReaches reaches
+// Fibonacci sphere (an even spread, whatever the limb's axes), each at kShellReaches reaches
 // evenly spaced in [reach_min, reach_max]. Where a first leg placed hemmed the second in (the
 // fuzz run's two such frames), about one end in ten of this shell had a valid swivel angle, and
 // a shell of a sixth as many ends still found several.
@@ -282,7 +282,7 @@ TrunkAxes trunk_axes(const SkeletonProfile& k,
   const Vec3 chest = lateral(k.limb(Limb::arm_left).root, k.limb(Limb::arm_right).root);
   const Vec3 hips = lateral(k.limb(Limb::leg_left).root, k.limb(Limb::leg_right).root);
   // Each fallback made only when it is taken: the filter asks for these axes some ten times a
-  // frame.
+  // axes.
   const auto across_up = [&] {
     return unit_or_else(t.up.cross(Vec3::UnitZ()), [&] { return Vec3(t.up.cross(Vec3::UnitX()).normalized()); });
   };
@@ -292,9 +292,9 @@ TrunkAxes trunk_axes(const SkeletonProfile& k,
   return t;
 }
 
-LimbAngles limb_angles(const SideFrame& frame, bool arm, const Vec3& root, const Vec3& middle,
+LimbAngles limb_angles(const SideAxes& axes, bool arm, const Vec3& root, const Vec3& middle,
                        const Vec3& end) {
-  const AngleSteps steps(frame, root, middle, end);
+  const AngleSteps steps(axes, root, middle, end);
   LimbAngles a;
   a.elevation_rad = steps.elevation();
   a.elevation_plane_rad = steps.elevation_plane();
@@ -331,7 +331,7 @@ LimbSolution solve_limb(const LimbProblem& p, const LimbLimits& limits,
   } else if (p.previous_end_from_root && p.previous_end_from_root->norm() > kTiny) {
     direction = p.previous_end_from_root->normalized();
   } else {
-    direction = -p.frame.up;
+    direction = -p.axes.up;
   }
   if (distance > reach_max) {
     // Fig. 4d: an unreachable target is approached with the limb stretched along the line to it.
@@ -404,7 +404,7 @@ LimbSolution solve_limb(const LimbProblem& p, const LimbLimits& limits,
   // boundary on its way can lie far from the target, below whatever blocks the way down. Up to
   // kShellEnds scans, only in frames with no way back.
   if (!moved && p.target_observed) moved = nearest_valid_on_shell(p.root, end, reach_min, reach_max, toward);
-  if (!moved) moved = toward(p.root - reach_max * p.frame.up, p.root - l1 * p.frame.up);
+  if (!moved) moved = toward(p.root - reach_max * p.axes.up, p.root - l1 * p.axes.up);
   const auto moved_to = [&](const std::pair<Candidate, Vec3>& found) {
     out.middle = found.first.middle;
     out.end = found.second;
@@ -417,15 +417,15 @@ LimbSolution solve_limb(const LimbProblem& p, const LimbLimits& limits,
   // forward, backward or across in 30 degree steps, the one inside the limits that passes and
   // comes nearest the target.
   const auto stretched = [&](double elevation_rad, const Vec3& plane) {
-    const Vec3 direction = -std::cos(elevation_rad) * p.frame.up + std::sin(elevation_rad) * plane;
+    const Vec3 direction = -std::cos(elevation_rad) * p.axes.up + std::sin(elevation_rad) * plane;
     out.middle = p.root + l1 * direction;
     out.end = out.middle + l2 * direction;
-    out.angles = limb_angles(p.frame, p.arm, p.root, out.middle, out.end);
+    out.angles = limb_angles(p.axes, p.arm, p.root, out.middle, out.end);
   };
-  stretched(0.0, p.frame.out);
+  stretched(0.0, p.axes.out);
   if (!extra_check || extra_check(p.root, out.middle, out.end)) return out;
   std::optional<LimbSolution> nearest;
-  for (const Vec3& plane : {p.frame.out, p.frame.fwd, Vec3(-p.frame.fwd), Vec3(-p.frame.out)}) {
+  for (const Vec3& plane : {p.axes.out, p.axes.fwd, Vec3(-p.axes.fwd), Vec3(-p.axes.out)}) {
     for (int step = 1; step <= 6; ++step) {
       stretched(step * kPi / 6.0, plane);
       if (within_limits(limits, out.angles) && extra_check(p.root, out.middle, out.end) &&
@@ -440,7 +440,7 @@ LimbSolution solve_limb(const LimbProblem& p, const LimbLimits& limits,
   if (!p.target_observed) {
     if (const auto found = nearest_valid_on_shell(p.root, end, reach_min, reach_max, toward)) return moved_to(*found);
   }
-  stretched(0.0, p.frame.out);
+  stretched(0.0, p.axes.out);
   out.rejected = true;
   return out;
 }

@@ -14,9 +14,9 @@ double cauchy(double departure, double scale) {
   return 1.0 / (1.0 + r * r);
 }
 
-// The frame both trunk tests stand on: the hips' right, the trunk's up, forward (columns);
+// The axes both trunk tests stand on: the hips' right, the trunk's up, forward (columns);
 // nullopt when the hips give no lateral axis.
-std::optional<Eigen::Matrix3d> hips_frame(const SkeletonProfile& profile, const PositionsMatrix& p) {
+std::optional<Eigen::Matrix3d> hips_axes(const SkeletonProfile& profile, const PositionsMatrix& p) {
   const TrunkAxes trunk = trunk_axes(profile, p);
   if (!trunk.hips_apart) return std::nullopt;
   Eigen::Matrix3d axes;
@@ -64,7 +64,7 @@ double repair_neck(const SkeletonProfile& profile, const TrustConfig& config, co
   const int left = profile.limb(Limb::arm_left).root;
   const int right = profile.limb(Limb::arm_right).root;
   if (!config.enabled || !trunk_tracked(profile, tracked) || !tracked[left] || !tracked[right]) return 1.0;
-  std::optional<Eigen::Matrix3d> axes = hips_frame(profile, observed);
+  std::optional<Eigen::Matrix3d> axes = hips_axes(profile, observed);
   if (!axes) return 1.0;
   const Vec3 neck = row(observed, profile.neck);
   const Vec3 pelvis = row(observed, profile.pelvis);
@@ -93,7 +93,7 @@ double repair_neck(const SkeletonProfile& profile, const TrustConfig& config, co
     for (int step = 0; step < 3 && axes; ++step) {
       place = 0.5 * ((l - *axes * left_offset) + (r - *axes * right_offset));
       observed.row(profile.neck) = place.transpose();
-      axes = hips_frame(profile, observed);
+      axes = hips_axes(profile, observed);
     }
     const Vec3 shift = (1.0 - w) * (place - neck);
     observed.row(profile.neck) = (neck + shift).transpose();
@@ -115,10 +115,10 @@ std::array<double, 2> repair_shoulders(const SkeletonProfile& profile, const Tru
                                        std::array<ClavicleReference, 2>& references) {
   std::array<double, 2> trust{1.0, 1.0};
   if (!config.enabled || !trunk_tracked(profile, tracked)) return trust;
-  // The trunk frame from the hips, not the shoulders under test.
-  const std::optional<Eigen::Matrix3d> frame = hips_frame(profile, observed);
-  if (!frame) return trust;
-  const Eigen::Matrix3d& axes = *frame;
+  // The trunk's axes from the hips, not the shoulders under test.
+  const std::optional<Eigen::Matrix3d> hips = hips_axes(profile, observed);
+  if (!hips) return trust;
+  const Eigen::Matrix3d& axes = *hips;
   const Vec3 neck = row(observed, profile.neck);
   for (const Limb arm : kArms) {
     const int shoulder = profile.limb(arm).root;
@@ -197,7 +197,7 @@ void repair_side_swaps(const SkeletonProfile& profile, const TrustConfig& config
 }
 
 void observation_trust(const SkeletonProfile& profile, const BodyModel& model, const TrustConfig& config,
-                       const PositionsMatrix& observed, const JointMask& usable, const SideFrame* frames,
+                       const PositionsMatrix& observed, const JointMask& usable, const SideAxes* side_axes,
                        const std::vector<std::optional<Vec3>>& previous_from_root, const Vec3& root,
                        double dt_s, std::vector<double>& trust) {
   trust.assign(profile.joint_count(), 1.0);
@@ -219,7 +219,7 @@ void observation_trust(const SkeletonProfile& profile, const BodyModel& model, c
     trust[j.end] *= distal;
     // A chain no human joint can take (an elbow bent past its flexion, an arm raised through the
     // trunk) was not observed as it is.
-    if (frames && !within_limits(model.limits(limb), limb_angles(frames[l], is_arm(limb), chain_root, middle, end))) {
+    if (side_axes && !within_limits(model.limits(limb), limb_angles(side_axes[l], is_arm(limb), chain_root, middle, end))) {
       trust[j.middle] *= config.outside_limits_weight;
       trust[j.end] *= config.outside_limits_weight;
     }

@@ -18,18 +18,18 @@ constexpr std::array<Limb, kLimbCount> kPlacementOrder{Limb::leg_left, Limb::leg
 
 }  // namespace
 
-SideFrames side_frames(const SkeletonProfile& profile, const PositionsMatrix& p) {
+LimbSideAxes limb_side_axes(const SkeletonProfile& profile, const PositionsMatrix& p) {
   const TrunkAxes trunk = trunk_axes(profile, p);
-  SideFrames frames;
+  LimbSideAxes side_axes;
   for (const Limb limb : kLimbs) {
     const Vec3& right = is_arm(limb) ? trunk.chest_right : trunk.hips_right;
-    SideFrame& f = frames.side[index_of(limb)];
+    SideAxes& f = side_axes.side[index_of(limb)];
     f.up = trunk.up;
     // Anatomical axes are right-handed: forward = up x right; the left side mirrors `out`.
     f.fwd = trunk.up.cross(right).normalized();
     f.out = is_left(limb) ? Vec3(-right) : right;
   }
-  return frames;
+  return side_axes;
 }
 
 void place_limbs(const SkeletonProfile& profile, const FilterConfig& config, const FilterModel& model,
@@ -37,7 +37,7 @@ void place_limbs(const SkeletonProfile& profile, const FilterConfig& config, con
                  const Keyframe* previous, PositionsMatrix& out, std::vector<std::uint16_t>& flags,
                  std::array<double, kLimbCount * kAnglesPerLimb>& angles, SceneStorage& scenes) {
   const std::array<double, kBoneCount>& lengths = model.body.bone_lengths_m;
-  const SideFrames frames = side_frames(profile, gated);
+  const LimbSideAxes side_axes = limb_side_axes(profile, gated);
   std::array<std::array<Vec3, 3>, kLimbCount> chains;
   std::array<bool, kLimbCount> beyond_reach{};
   // `fit`: each limb's root as observed, and for each of its two bones the shares of the
@@ -72,8 +72,8 @@ void place_limbs(const SkeletonProfile& profile, const FilterConfig& config, con
         return unit_or_else(to - from, [&] {
           const Vec3 fallback =
               previous ? Vec3((previous->positions.row(b) - previous->positions.row(a)).transpose())
-                       : Vec3(-frames.side[l].up);
-          return unit_or(fallback, -frames.side[l].up);
+                       : Vec3(-side_axes.side[l].up);
+          return unit_or(fallback, -side_axes.side[l].up);
         });
       };
       const Vec3 upper = direction(x[0], x[1], j.root, j.middle);
@@ -144,7 +144,7 @@ void place_limbs(const SkeletonProfile& profile, const FilterConfig& config, con
       // The chain has the model's lengths: inside its limits and clear of the bodies placed so
       // far, it is the IK's own answer (its swivel angle is the preferred one, and no push-out
       // moves a hand that touches nothing), and the search and the push-outs are skipped.
-      const LimbAngles a = limb_angles(frames.side[l], is_arm(limb), x[0], x[1], x[2]);
+      const LimbAngles a = limb_angles(side_axes.side[l], is_arm(limb), x[0], x[1], x[2]);
       if (within_limits(model.body.limits(limb), a) && !(scene && scene->limb_collides(limb, x[0], x[1], x[2]))) {
         if (scene) scene->place_limb(limb, x[0], x[1], x[2]);
         write(x[1], x[2], a);
@@ -164,7 +164,7 @@ void place_limbs(const SkeletonProfile& profile, const FilterConfig& config, con
     }
     problem.proximal_length_m = l1;
     problem.distal_length_m = l2;
-    problem.frame = frames.side[l];
+    problem.axes = side_axes.side[l];
     problem.arm = is_arm(limb);
     problem.target_observed = (flags[j.end] & flag_observed) != 0;
     // What the collision predicate reads and writes, behind one reference: a std::function keeps

@@ -101,15 +101,15 @@ void stage_trust(const FrameContext& c, StreamState& state, FrameWork& w) {
   const SkeletonProfile& p = c.profile;
   bool trunk_seen = w.usable[p.pelvis] && w.usable[p.neck];
   for (const auto& limb : p.limbs) trunk_seen = trunk_seen && w.usable[limb.root];
-  const std::optional<SideFrames> frames =
-      trunk_seen ? std::optional<SideFrames>(side_frames(p, w.positions)) : std::nullopt;
+  const std::optional<LimbSideAxes> side_axes =
+      trunk_seen ? std::optional<LimbSideAxes>(limb_side_axes(p, w.positions)) : std::nullopt;
   w.previous_from_root.clear();
   if (w.previous) {
     for (int j = 0; j < p.joint_count(); ++j) {
       w.previous_from_root.push_back(state.rejected[j] ? std::nullopt : state.last_observed_from_root[j]);
     }
   }
-  observation_trust(p, c.model->body, c.config.trust, w.positions, w.usable, frames ? frames->side : nullptr,
+  observation_trust(p, c.model->body, c.config.trust, w.positions, w.usable, side_axes ? side_axes->side : nullptr,
                     w.previous_from_root, w.root, w.dt_s, w.trust);
 }
 

@@ -420,9 +420,9 @@ LimbProblem low_right_arm() {
   p.target = Vec3(0.3, 0.0, 2.4);
   p.proximal_length_m = 0.3;
   p.distal_length_m = 0.25;
-  p.frame.out = Vec3::UnitX();
-  p.frame.up = Vec3::UnitY();
-  p.frame.fwd = -Vec3::UnitZ();
+  p.axes.out = Vec3::UnitX();
+  p.axes.up = Vec3::UnitY();
+  p.axes.fwd = -Vec3::UnitZ();
   return p;
 }
 

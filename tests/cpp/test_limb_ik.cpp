@@ -26,7 +26,7 @@ LimbProblem right_arm(const Vec3& target, std::optional<Vec3> elbow = std::nullo
   p.proximal_length_m = 0.30;
   p.distal_length_m = 0.25;
   p.arm = true;
-  return p;  // side frame: out +x, up +y, forward +z
+  return p;  // side axes: out +x, up +y, forward +z
 }
 
 }  // namespace
@@ -80,7 +80,7 @@ TEST(LimbLimits, MaxElevationInterpolatesBetweenNodesAndAcrossPlusMinusPi) {
 }
 
 TEST(LimbAngles, CardinalPosesHaveTheirTextbookAngles) {
-  const SideFrame f;
+  const SideAxes f;
   const Vec3 s(0, 0, 0);
   struct Case {
     const char* name;
@@ -125,7 +125,7 @@ TEST(SolveLimb, ReachableTargetIsMetWithExactLengthsAndTheNearestElbow) {
   const Vec3 b2 = n.cross(b1);
   for (int i = 0; i < 360; ++i) {
     const Vec3 e = centre + radius * (std::cos(i * kPi / 180) * b1 + std::sin(i * kPi / 180) * b2);
-    if (within_limits(limits, limb_angles(p.frame, true, p.root, e, target))) {
+    if (within_limits(limits, limb_angles(p.axes, true, p.root, e, target))) {
       EXPECT_LE((s.middle - observed_elbow).norm(), (e - observed_elbow).norm() + 1e-12);
     }
   }
@@ -148,7 +148,7 @@ TEST(SolveLimb, BackwardElbowIsReplacedByAnotherSwivelAngle) {
   const Vec3 wrong_elbow(0.05, 1.3, 0.35);
   const LimbLimits limits = default_arm_limits();
   const LimbProblem p = right_arm(target, wrong_elbow);
-  const LimbAngles raw = limb_angles(p.frame, true, p.root, wrong_elbow, target);
+  const LimbAngles raw = limb_angles(p.axes, true, p.root, wrong_elbow, target);
   ASSERT_FALSE(within_limits(limits, raw));
   const LimbSolution s = solve_limb(p, limits);
   EXPECT_TRUE(s.limited);

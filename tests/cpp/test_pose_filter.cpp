@@ -196,7 +196,7 @@ TEST(PoseFilter, ReportedAnglesAreThoseOfTheOutputPose) {
   c.placement = Placement::paper;
   PoseFilter f(k, BodyModel::from_height(1.7), c);
   const Pose p = f.update(standing(k, 0.05)).at(0);
-  SideFrame right;
+  SideAxes right;
   right.up = (p.positions.row(k.neck) - p.positions.row(k.pelvis)).normalized().transpose();
   Vec3 lateral = (p.positions.row(k.limbs[1].root) - p.positions.row(k.limbs[0].root)).transpose();
   lateral -= lateral.dot(right.up) * right.up;

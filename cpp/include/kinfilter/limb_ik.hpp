@@ -14,15 +14,16 @@ namespace kinfilter {
 
 using Vec3 = Eigen::Vector3d;
 
-/// Orthonormal axes of a limb's side of the torso, in the input (camera) frame: `out` points
-/// away from the midline on the limb's side, `up` from pelvis to neck, `fwd` out of the chest.
+/// Orthonormal axes of a limb's side of the torso, in the input's (the camera's) coordinates:
+/// `out` points away from the midline on the limb's side, `up` from pelvis to neck, `fwd` out of
+/// the chest.
 /// The left side mirrors `out`, so one set of limits and one sign convention serve both sides.
-struct SideFrame {
+struct SideAxes {
   Vec3 out = Vec3::UnitX();
   Vec3 up = Vec3::UnitY();
   Vec3 fwd = Vec3::UnitZ();
 
-  /// Coordinates of a world direction in this frame (out, up, fwd).
+  /// Coordinates of a world direction along these axes (out, up, fwd).
   Vec3 local(const Vec3& v) const { return {out.dot(v), up.dot(v), fwd.dot(v)}; }
 };
 
@@ -44,7 +45,7 @@ inline Vec3 unit_or(const Vec3& v, const Vec3& fallback) {
 /// of their own.
 constexpr double kMinHipWidth_m = 1e-6;
 
-/// The trunk's axes in the input frame, the one place they are computed (the IK's side frames,
+/// The trunk's axes in the input frame, the one place they are computed (the IK's side axes,
 /// Sec. 3's torso frame, the self-collision shapes and the clavicle test use them): `up` from
 /// the torso root to the neck; `chest_right` from the left to the right shoulder and
 /// `hips_right` from the left to the right hip, each made perpendicular to `up` (either stands
@@ -75,9 +76,9 @@ struct LimbAngles {
 };
 constexpr int kAnglesPerLimb = 4;
 
-/// Angles of the chain root -> middle -> end in the side frame. `arm` selects the neutral
+/// Angles of the chain root -> middle -> end along the side axes. `arm` selects the neutral
 /// direction of the distal bone when flexed (forward for the forearm, backward for the shank).
-LimbAngles limb_angles(const SideFrame& frame, bool arm, const Vec3& root, const Vec3& middle,
+LimbAngles limb_angles(const SideAxes& axes, bool arm, const Vec3& root, const Vec3& middle,
                        const Vec3& end);
 
 /// True when the angles satisfy the limits (margin included).
@@ -117,7 +118,7 @@ struct LimbProblem {
   std::optional<Vec3> previous_middle_from_root;
   double proximal_length_m = 0.0;
   double distal_length_m = 0.0;
-  SideFrame frame;
+  SideAxes axes;
   bool arm = true;
   /// The target is this frame's observation of the end effector (not a stand-in): only then is
   /// the valid pose nearest it worth a search before the way down.

@@ -141,13 +141,13 @@ void repair_side_swaps(const SkeletonProfile& profile, const TrustConfig& config
                        Eigen::VectorXd& confidence, JointMask& usable, JointMask& swapped);
 
 /// The model's trust in each joint of one observation, in [0, 1] (1 for joints the tests do not
-/// cover). `usable` marks joints with coordinates; `frames` holds the torso's side frames of the
+/// cover). `usable` marks joints with coordinates; `side_axes` holds the torso's side axes of the
 /// observation, by limb, or is null when the trunk is not observed; `previous_from_root` the
 /// previous frame's accepted observations relative to the torso root (empty at a stream's start),
 /// `root` this frame's torso root and `dt_s` the time since the previous frame. The trust is
 /// written to `trust`, one value a joint (the caller's storage).
 void observation_trust(const SkeletonProfile& profile, const BodyModel& model, const TrustConfig& config,
-                       const PositionsMatrix& observed, const JointMask& usable, const SideFrame* frames,
+                       const PositionsMatrix& observed, const JointMask& usable, const SideAxes* side_axes,
                        const std::vector<std::optional<Vec3>>& previous_from_root, const Vec3& root,
                        double dt_s, std::vector<double>& trust);
 
