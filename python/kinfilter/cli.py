@@ -16,6 +16,7 @@ from kinfilter._core import CaptureError
 from kinfilter.datasets import DatasetError
 
 DEMO_TRIAL = "CTK"  # the KERAAL trial kinfilter demo evaluates
+LISTED_FILES = 20  # kinfilter data names each file of a dataset of at most this many, else counts them
 
 
 @contextlib.contextmanager
@@ -121,8 +122,15 @@ def _data(args: argparse.Namespace) -> int:
         return 0
     if args.into is not None:
         raise ValueError("--into: only with --fetch")
-    for name in datasets.FILES:
-        print(f"{name}: {datasets.where(name) or 'not on this machine (kinfilter data --fetch downloads it)'}")
+    for dataset in datasets.SOURCES:
+        names = [name for name in datasets.FILES if name.startswith(dataset + "/")]
+        found = {name: datasets.where(name) for name in names}
+        if len(names) > LISTED_FILES:  # UI-PRMD's hundreds of repetitions: one line
+            print(f"{dataset}/: {len(names)} files, {sum(p is not None for p in found.values())} of them on this "
+                  f"machine{' (kinfilter data --fetch downloads the others)' if None in found.values() else ''}")
+            continue
+        for name, where in found.items():
+            print(f"{name}: {where or 'not on this machine (kinfilter data --fetch downloads it)'}")
     for dataset, source in datasets.SOURCES.items():
         print(f"{dataset}: {source.credit}; {source.licence}; github.com/{source.repository} at {source.commit[:7]}")
     return 0

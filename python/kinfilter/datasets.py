@@ -18,6 +18,7 @@ from __future__ import annotations
 import hashlib
 import os
 import sys
+import urllib.parse
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Dict, List, Optional
@@ -43,7 +44,8 @@ class Source:
     credit: str  # whom to cite or thank
 
     def url(self, file_name: str) -> str:
-        return f"https://raw.githubusercontent.com/{self.repository}/{self.commit}/{self.folder}/{file_name}"
+        where = urllib.parse.quote(f"{self.folder}/{file_name}")  # UI-PRMD's folder has a space
+        return f"https://raw.githubusercontent.com/{self.repository}/{self.commit}/{where}"
 
 
 SOURCES: Dict[str, Source] = {
@@ -58,6 +60,12 @@ SOURCES: Dict[str, Source] = {
     "cmu_mocap": Source(
         "yuki-koyama/bvh11", "c9072174fe89e0bf9776a092179b464ea39975e5", "resources", "MIT (file); CMU data free for all uses",
         "CMU Graphics Lab Motion Capture Database, subject 131, scaled to metres by bvh11"),
+    "uiprmd": Source(
+        "niemasd/UI-PRMD-Analysis", "2c5bf130697b4dd7c6aafc1e75f5cb4b60f651c3", "data/Segmented Movements",
+        "PDDL 1.0",
+        "UI-PRMD: Vakanski, Jun, Paul, Baker, \"A Data Set of Human Body Movements for Physical Rehabilitation "
+        "Exercises\", Data 2018, 3(1):2 (Segmented Movements of subjects 02, 03, 06; Kinect v2 with simultaneous "
+        "Vicon markers), as UI-PRMD-Analysis publishes them"),
 }
 
 # name (dataset folder / file name) -> SHA-256 of the published file.
@@ -71,6 +79,18 @@ FILES: Dict[str, str] = {
     "azure_kinect/azure_positions.csv": "96bc4d752c92ab917c3949c8598b888abcb33ae3fea4665ba4099d1431164bae",
     "cmu_mocap/scaled_131_01.bvh": "1224da31689926714ad599da2e3705510524b7d219d66061ee5f042170b2b3e4",
 }
+
+
+def _manifest(dataset: str) -> Dict[str, str]:
+    """name -> SHA-256 of a dataset with too many files to list here, from the package's
+    ``<dataset>.sha256`` (sha256sum's lines, paths inside the dataset's folder; # a comment)."""
+    lines = Path(__file__).with_name(f"{dataset}.sha256").read_text(encoding="utf-8").splitlines()
+    return {f"{dataset}/{name}": digest for digest, name in
+            (line.split(None, 1) for line in lines if line.strip() and not line.startswith("#"))}
+
+
+# UI-PRMD: Kinect/{Positions,Angles}/mXX_sYY_eZZ_{positions,angles}.txt.gz and Vicon/Positions/...
+FILES.update(_manifest("uiprmd"))
 
 KERAAL_TRIALS = ("CTK", "ELK", "RTK")
 
@@ -93,7 +113,10 @@ def cache_folder() -> Path:
 
 def _known(name: str) -> str:
     if name not in FILES:
-        raise KeyError(f"no recording named {name!r}; the registry holds: {', '.join(sorted(FILES))}")
+        counts = {dataset: sum(n.startswith(dataset + "/") for n in FILES) for dataset in SOURCES}
+        raise KeyError(f"no recording named {name!r}; the registry holds: "
+                       f"{', '.join(f'{dataset}/ ({count} files)' for dataset, count in counts.items())}; "
+                       f"`kinfilter data` lists them")
     return FILES[name]
 
 

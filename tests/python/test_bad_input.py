@@ -23,6 +23,9 @@ def samples(written, azure_two_bodies):
         "bvh": recording_path("cmu_mocap/scaled_131_01.bvh"),
         "c3d": written["c3d"], "trc": written["trc"], "kinfilter_csv": written["csv"],
         "kinfilter_npz": written["npz"], "kinfilter_json": written["json"],
+        # UI-PRMD's own errors (gzip, the Angles file it joins) are test_uiprmd's.
+        "uiprmd": recording_path("uiprmd/Kinect/Positions/m01_s02_e01_positions.txt.gz"),
+        "uiprmd_vicon": recording_path("uiprmd/Vicon/Positions/m01_s02_e01_positions.txt.gz"),
     }
 
 

@@ -125,6 +125,9 @@ def test_kinfilter_data_lists_each_recording_its_place_and_licence(capsys):
     assert main(["data"]) == 0
     out = capsys.readouterr().out
     for name in datasets.FILES:
-        assert f"{name}: {datasets.path(name)}" in out
+        if not name.startswith("uiprmd/"):
+            assert f"{name}: {datasets.path(name)}" in out
+    # A dataset of hundreds of files is one line: how many, and how many are here.
+    assert "uiprmd/: 890 files, 890 of them on this machine\n" in out
     for dataset, source in datasets.SOURCES.items():
         assert f"{dataset}: {source.credit}; {source.licence}" in out

@@ -154,6 +154,8 @@ def test_guessing_every_format(written, azure_two_bodies):
         "kinfilter_csv": written["csv"],
         "kinfilter_npz": written["npz"],
         "kinfilter_json": written["json"],
+        "uiprmd": recording_path("uiprmd/Kinect/Positions/m01_s02_e01_positions.txt.gz"),
+        "uiprmd_vicon": recording_path("uiprmd/Vicon/Positions/m01_s02_e01_positions.txt.gz"),
     }
     assert sorted(files) == sorted(FORMAT_NAMES)
     for name, path in files.items():

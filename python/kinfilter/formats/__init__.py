@@ -22,10 +22,14 @@ from kinfilter.formats.keraal_kinect import read_keraal_kinect
 from kinfilter.formats.keraal_vicon import read_keraal_vicon
 from kinfilter.formats.recording import Recording, check_profile_name, file_error, temporary_path
 from kinfilter.formats.trc import read_trc, write_trc
+from kinfilter.formats.uiprmd import guess as guess_uiprmd
+from kinfilter.formats.uiprmd import read_uiprmd, read_uiprmd_vicon
 
 READERS: Dict[str, Callable[..., Recording]] = {
     "keraal_kinect": read_keraal_kinect,
     "keraal_vicon": read_keraal_vicon,
+    "uiprmd": read_uiprmd,
+    "uiprmd_vicon": read_uiprmd_vicon,
     "azure_kinect_csv": read_azure_kinect_csv,
     "azure_kinect_json": read_azure_kinect_json,
     "bvh": read_bvh,
@@ -57,6 +61,9 @@ def guess_format(path: Union[str, Path]) -> str:
     path = Path(path)
     with open(path, "rb") as stream:
         head = stream.read(4096)
+    uiprmd = guess_uiprmd(path, head)  # by its name and its first row's columns: its numbers say nothing else
+    if uiprmd is not None:
+        return uiprmd
     if head.startswith(b"PK"):
         return "kinfilter_npz"
     # A C3D file's first two bytes: the parameter block's number (normally 2) and 0x50.
