@@ -1,4 +1,5 @@
-"""Command line: ``kinfilter filter | calibrate | demo | data | config | eval keraal | eval all | view | capture | live | bench``."""
+"""Command line: ``kinfilter filter | calibrate | demo | data | config | eval keraal | eval all | eval uiprmd | view |
+capture | live | bench``."""
 
 from __future__ import annotations
 
@@ -160,6 +161,40 @@ def _eval_all(args: argparse.Namespace) -> int:
     return 0
 
 
+def _eval_uiprmd(args: argparse.Namespace) -> int:
+    from kinfilter.evaluation.metrics import ARM_JOINTS
+    from kinfilter.evaluation.uiprmd_report import evaluate_folder, selection
+
+    bar = _TrialBar(len(selection(Path(args.folder), args.subjects, args.exercises)[1]))
+    try:
+        with _report_folder_of_run(args.out) as out:
+            metrics = evaluate_folder(Path(args.folder), out, args.subjects, args.exercises, bar)
+    finally:
+        bar.close()
+    overall = metrics.overall
+    print(f"UI-PRMD: {metrics.pairs_evaluated} pairs evaluated, {len(metrics.rejected)} left out, "
+          f"{metrics.runtime_s:.0f} s")
+    print(f"{'mean error, mm':16s}" + "".join(f"{j:>14s}" for j in ARM_JOINTS))
+    for label, errors in (("raw", overall.raw_error_m), ("filtered", overall.filtered_error_m)):
+        print(f"{label:16s}" + "".join(f"{errors[j] * 1e3:>14.1f}" for j in ARM_JOINTS))
+    print(f"{'filtered / raw':16s}" + "".join(f"{overall.ratio[j]:>14.2f}" for j in ARM_JOINTS))
+    print(f"arm joints {overall.arm_ratio:.2f}, each pair's worst arm joint {overall.worst_joint_ratio:.2f}, "
+          f"jitter {overall.jitter_ratio:.2f} (filtered / raw)")
+    print(f"report: {Path(args.out).resolve() / 'report.html'}")
+    return 0
+
+
+def _two_digit_numbers(text: str):
+    """An argparse type: comma-separated numbers as UI-PRMD's file names write them (2 -> "02")."""
+    try:
+        numbers = [int(part) for part in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated numbers such as 2,3, got {text!r}") from None
+    if any(not 1 <= n <= 99 for n in numbers):
+        raise argparse.ArgumentTypeError(f"expected numbers from 1 to 99, got {text!r}")
+    return tuple(f"{n:02d}" for n in numbers)
+
+
 def _view(args: argparse.Namespace) -> int:
     from kinfilter.view import view_recording
 
@@ -228,6 +263,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     every.add_argument("--out", required=True, type=_report_folder, help="report folder")
     every.add_argument("--bvh", help="also simulate tracker failures on this clean BVH walk (CMU)")
     every.set_defaults(run=_eval_all)
+    uiprmd = kinds.add_parser("uiprmd", help="UI-PRMD's Kinect v2 repetitions against SCoRE centres of its Vicon markers")
+    uiprmd.add_argument("folder", help="a folder laid out as UI-PRMD's: Kinect/Positions, Kinect/Angles, Vicon/Positions")
+    uiprmd.add_argument("--out", required=True, type=_report_folder, help="report folder")
+    uiprmd.add_argument("--subjects", type=_two_digit_numbers, help="only these subjects, e.g. 2,3 (default: all)")
+    uiprmd.add_argument("--exercises", type=_two_digit_numbers, help="only these exercises, e.g. 1 (default: all)")
+    uiprmd.set_defaults(run=_eval_uiprmd)
     view = commands.add_parser("view", help="raw (and filtered) skeletons of a recording in the Rerun viewer")
     view.add_argument("recording", help="a tracker recording kinfilter.read reads")
     view.add_argument("--filtered", action="store_true", help="also filter it and show both")
