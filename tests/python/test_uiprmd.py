@@ -15,7 +15,7 @@ from kinfilter import datasets
 from kinfilter.cli import main
 from kinfilter.evaluation import alignment
 from kinfilter.evaluation.metrics import ARM_JOINTS
-from kinfilter.evaluation.uiprmd_truth import subject_truth
+from kinfilter.evaluation.uiprmd_truth import segment_poses, subject_truth
 from kinfilter.formats import guess_format, uiprmd
 
 from conftest import recording_path
@@ -205,3 +205,18 @@ def test_kinfilter_eval_uiprmd_refuses_what_it_cannot_run(tmp_path, capsys):
     assert main(["eval", "uiprmd", str(tmp_path), "--out", str(tmp_path / "c")]) == 2
     assert "folder: expected a UI-PRMD folder" in capsys.readouterr().err
     assert not (tmp_path / "c").exists()
+
+
+def test_segment_poses_follow_a_rigid_body_through_a_lost_marker():
+    rng = np.random.default_rng(5)
+    shape = rng.normal(size=(4, 3)) * 0.1
+    rotations = Rotation.random(40, random_state=2).as_matrix()
+    origins = rng.normal(size=(40, 3))
+    markers = np.einsum("tij,mj->tmi", rotations, shape - shape.mean(axis=0)) + origins[:, None]
+    markers[10:20, 1] = np.nan  # three of four left: still a pose
+    markers[30:, 1:3] = np.nan  # two left: none
+    found, found_origins = segment_poses(markers)
+    relative = np.einsum("tij,kj->tik", found[:30], found[0])  # the same turn from frame 0 on
+    np.testing.assert_allclose(relative, np.einsum("tij,kj->tik", rotations[:30], rotations[0]), atol=1e-12)
+    np.testing.assert_allclose(found_origins[:30], origins[:30], atol=1e-12)
+    assert np.isnan(found[30:]).all() and np.isnan(found_origins[30:]).all()

@@ -122,9 +122,13 @@ def evaluate_pair(pair: Pair, kinect: Recording, truth: SubjectTruth) -> Tuple[O
     truth_stack = np.stack([joints[j] for j in ARM_JOINTS], axis=1)
     at_kinect = alignment.resample(truth_t, truth_stack, kinect.timestamps - aligned.shift_s)
 
+    compared = np.isfinite(at_kinect).all(axis=2) & np.isfinite(kinect.positions[:, columns]).all(axis=2)
+    if not compared.any(axis=0).all():
+        return None, f"no frame compares {ARM_JOINTS[int(np.argmin(compared.any(axis=0)))]}: its markers are lost"
+
     def errors(positions: np.ndarray) -> Dict[str, float]:
         gap = np.linalg.norm(alignment.apply_transform(aligned.transform, positions[:, columns]) - at_kinect, axis=2)
-        return {j: float(np.nanmean(gap[:, i])) for i, j in enumerate(ARM_JOINTS)}
+        return {j: float(gap[compared[:, i], i].mean()) for i, j in enumerate(ARM_JOINTS)}
 
     bone_names = list(bone_joints(kinect.profile))
     arm_bones = {b: ends for b, ends in bone_joints(kinect.profile).items() if b in ARM_BONES}

@@ -29,21 +29,27 @@ SIDES = {"Left": "L", "Right": "R"}
 def segment_poses(markers: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
     """Rotations (T, 3, 3) and origins (T, 3) of a rigid segment from its markers (T, M, 3),
     M >= 3: each frame the least-squares rigid fit (Kabsch) of the markers' shape in the first
-    frame where all are present; NaN at frames with a marker lost."""
+    frame where all are present (its centroid the origin), over the markers present that frame;
+    NaN at frames with fewer than three (a thorax marker lost for a whole repetition happens)."""
     markers = np.asarray(markers, dtype=np.float64)
-    present = np.isfinite(markers).all(axis=(1, 2))
-    if not present.any():
+    present = np.isfinite(markers).all(axis=2)
+    if not present.all(axis=1).any():
         raise ValueError("markers: no frame has every marker of the segment")
-    template = markers[np.argmax(present)]
+    template = markers[np.argmax(present.all(axis=1))]
     template = template - template.mean(axis=0)
-    origins = markers.mean(axis=1)
-    covariance = np.einsum("tmi,mj->tij", np.where(present[:, None, None], markers - origins[:, None], 0.0), template)
+    weight = present.astype(np.float64)
+    count = np.maximum(weight.sum(axis=1, keepdims=True), 1.0)
+    seen = np.where(present[..., None], markers, 0.0)
+    centroid = seen.sum(axis=1) / count
+    template_centroid = weight @ template / count
+    covariance = np.einsum("tm,tmi,tmj->tij", weight, seen - centroid[:, None], template - template_centroid[:, None])
     u, _, vt = np.linalg.svd(covariance)
-    flip = np.sign(np.linalg.det(u @ vt))
-    u[:, :, 2] *= flip[:, None]
+    u[:, :, 2] *= np.sign(np.linalg.det(u @ vt))[:, None]
     rotations = u @ vt
-    rotations[~present] = np.nan
-    origins[~present] = np.nan
+    origins = centroid - np.einsum("tij,tj->ti", rotations, template_centroid)
+    enough = present.sum(axis=1) >= 3
+    rotations[~enough] = np.nan
+    origins[~enough] = np.nan
     return rotations, origins
 
 
