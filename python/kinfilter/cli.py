@@ -1,4 +1,5 @@
-"""Command line: ``kinfilter filter | calibrate | demo | data | config | eval keraal | eval all | view | capture | live | bench``."""
+"""Command line: ``kinfilter filter | calibrate | demo | data | config | eval keraal | eval all | eval uiprmd | view |
+capture | live | bench``."""
 
 from __future__ import annotations
 
@@ -16,6 +17,7 @@ from kinfilter._core import CaptureError
 from kinfilter.datasets import DatasetError
 
 DEMO_TRIAL = "CTK"  # the KERAAL trial kinfilter demo evaluates
+LISTED_FILES = 20  # kinfilter data names each file of a dataset of at most this many, else counts them
 
 
 @contextlib.contextmanager
@@ -121,8 +123,15 @@ def _data(args: argparse.Namespace) -> int:
         return 0
     if args.into is not None:
         raise ValueError("--into: only with --fetch")
-    for name in datasets.FILES:
-        print(f"{name}: {datasets.where(name) or 'not on this machine (kinfilter data --fetch downloads it)'}")
+    for dataset in datasets.SOURCES:
+        names = [name for name in datasets.FILES if name.startswith(dataset + "/")]
+        found = {name: datasets.where(name) for name in names}
+        if len(names) > LISTED_FILES:  # UI-PRMD's hundreds of repetitions: one line
+            print(f"{dataset}/: {len(names)} files, {sum(p is not None for p in found.values())} of them on this "
+                  f"machine{' (kinfilter data --fetch downloads the others)' if None in found.values() else ''}")
+            continue
+        for name, where in found.items():
+            print(f"{name}: {where or 'not on this machine (kinfilter data --fetch downloads it)'}")
     for dataset, source in datasets.SOURCES.items():
         print(f"{dataset}: {source.credit}; {source.licence}; github.com/{source.repository} at {source.commit[:7]}")
     return 0
@@ -150,6 +159,40 @@ def _eval_all(args: argparse.Namespace) -> int:
     _print_table1(metrics.streams, metrics.goals)
     print(f"report: {Path(args.out).resolve() / 'report.html'}")
     return 0
+
+
+def _eval_uiprmd(args: argparse.Namespace) -> int:
+    from kinfilter.evaluation.metrics import ARM_JOINTS
+    from kinfilter.evaluation.uiprmd_report import evaluate_folder, selection
+
+    bar = _TrialBar(len(selection(Path(args.folder), args.subjects, args.exercises)[1]))
+    try:
+        with _report_folder_of_run(args.out) as out:
+            metrics = evaluate_folder(Path(args.folder), out, args.subjects, args.exercises, bar)
+    finally:
+        bar.close()
+    overall = metrics.overall
+    print(f"UI-PRMD: {metrics.pairs_evaluated} pairs evaluated, {len(metrics.rejected)} left out, "
+          f"{metrics.runtime_s:.0f} s")
+    print(f"{'mean error, mm':16s}" + "".join(f"{j:>14s}" for j in ARM_JOINTS))
+    for label, errors in (("raw", overall.raw_error_m), ("filtered", overall.filtered_error_m)):
+        print(f"{label:16s}" + "".join(f"{errors[j] * 1e3:>14.1f}" for j in ARM_JOINTS))
+    print(f"{'filtered / raw':16s}" + "".join(f"{overall.ratio[j]:>14.2f}" for j in ARM_JOINTS))
+    print(f"arm joints {overall.arm_ratio:.2f}, each pair's worst arm joint {overall.worst_joint_ratio:.2f}, "
+          f"jitter {overall.jitter_ratio:.2f} (filtered / raw)")
+    print(f"report: {Path(args.out).resolve() / 'report.html'}")
+    return 0
+
+
+def _two_digit_numbers(text: str):
+    """An argparse type: comma-separated numbers as UI-PRMD's file names write them (2 -> "02")."""
+    try:
+        numbers = [int(part) for part in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated numbers such as 2,3, got {text!r}") from None
+    if any(not 1 <= n <= 99 for n in numbers):
+        raise argparse.ArgumentTypeError(f"expected numbers from 1 to 99, got {text!r}")
+    return tuple(f"{n:02d}" for n in numbers)
 
 
 def _view(args: argparse.Namespace) -> int:
@@ -220,6 +263,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     every.add_argument("--out", required=True, type=_report_folder, help="report folder")
     every.add_argument("--bvh", help="also simulate tracker failures on this clean BVH walk (CMU)")
     every.set_defaults(run=_eval_all)
+    uiprmd = kinds.add_parser("uiprmd", help="UI-PRMD's Kinect v2 repetitions against SCoRE centres of its Vicon markers")
+    uiprmd.add_argument("folder", help="a folder laid out as UI-PRMD's: Kinect/Positions, Kinect/Angles, Vicon/Positions")
+    uiprmd.add_argument("--out", required=True, type=_report_folder, help="report folder")
+    uiprmd.add_argument("--subjects", type=_two_digit_numbers, help="only these subjects, e.g. 2,3 (default: all)")
+    uiprmd.add_argument("--exercises", type=_two_digit_numbers, help="only these exercises, e.g. 1 (default: all)")
+    uiprmd.set_defaults(run=_eval_uiprmd)
     view = commands.add_parser("view", help="raw (and filtered) skeletons of a recording in the Rerun viewer")
     view.add_argument("recording", help="a tracker recording kinfilter.read reads")
     view.add_argument("--filtered", action="store_true", help="also filter it and show both")
