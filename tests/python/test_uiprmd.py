@@ -38,8 +38,8 @@ def kinect():
 
 
 def test_the_reader_gives_kinect_v2_joints_and_marks_the_missing_ones_not_tracked(kinect):
-    assert kinect.profile == "kinect_v2" and kinect.positions.shape[1:] == (25, 3)
-    np.testing.assert_allclose(np.diff(kinect.timestamps), 1 / 30)
+    assert kinect.profile == "kinect_v2" and kinect.positions_m.shape[1:] == (25, 3)
+    np.testing.assert_allclose(np.diff(kinect.timestamps_s), 1 / 30)
     names = list(kinect.joint_names)
     for joint in names:
         missing = joint in UNOBSERVED
@@ -84,7 +84,7 @@ def subject_03_truth():
 def _fit_residual_m(kinect, truth, name=REPETITION):
     joints = truth.joints[name]
     raw = {j: kinect.joint(j) for j in ARM_JOINTS}
-    return alignment.align(kinect.timestamps, raw, truth.timestamps[name], {j: joints[j] for j in ARM_JOINTS},
+    return alignment.align(kinect.timestamps_s, raw, truth.timestamps_s[name], {j: joints[j] for j in ARM_JOINTS},
                            ARM_JOINTS, max_shift_s=1.0).residual_m
 
 
@@ -104,10 +104,10 @@ def test_the_vicon_reader_marks_a_lost_marker_missing(tmp_path):
     np.savetxt(path, rows, delimiter=",", fmt="%.6f")
     markers = kinfilter.read(path)  # guessed by its name and its 117 columns
     assert markers.joint_names[10] == "LUPA" and len(markers.joint_names) == 39
-    assert np.isnan(markers.positions[4, 10]).all() and markers.confidence[4, 10] == 0
-    assert np.isfinite(markers.positions[5]).all()
-    np.testing.assert_allclose(markers.positions[0, 0], rows[0, :3] / 1000)
-    np.testing.assert_allclose(np.diff(markers.timestamps), 0.01)
+    assert np.isnan(markers.positions_m[4, 10]).all() and markers.confidence[4, 10] == 0
+    assert np.isfinite(markers.positions_m[5]).all()
+    np.testing.assert_allclose(markers.positions_m[0, 0], rows[0, :3] / 1000)
+    np.testing.assert_allclose(np.diff(markers.timestamps_s), 0.01)
 
 
 def test_guessing_the_formats():
@@ -128,7 +128,7 @@ def layout(tmp_path):
 
 
 def test_an_uncompressed_copy_reads_the_same(layout, kinect):
-    np.testing.assert_array_equal(kinfilter.read(layout, format="uiprmd").positions, kinect.positions)
+    np.testing.assert_array_equal(kinfilter.read(layout, format="uiprmd").positions_m, kinect.positions_m)
 
 
 def test_a_missing_angles_file_is_named(layout):

@@ -106,10 +106,10 @@ def evaluate_pair(pair: Pair, kinect: Recording, truth: SubjectTruth) -> Tuple[O
     """(the pair's figures, None), or (None, why it is rejected)."""
     names = list(kinect.joint_names)
     joints = truth.joints[pair.name]
-    truth_t = truth.timestamps[pair.name]
+    truth_t = truth.timestamps_s[pair.name]
     raw = {j: kinect.joint(j) for j in ARM_JOINTS}
     try:
-        aligned = alignment.align(kinect.timestamps, raw, truth_t, {j: joints[j] for j in ARM_JOINTS},
+        aligned = alignment.align(kinect.timestamps_s, raw, truth_t, {j: joints[j] for j in ARM_JOINTS},
                                   ARM_JOINTS, max_shift_s=MAX_SHIFT_S)
     except ValueError as error:
         return None, f"alignment failed: {error}"
@@ -120,9 +120,9 @@ def evaluate_pair(pair: Pair, kinect: Recording, truth: SubjectTruth) -> Tuple[O
     columns = [names.index(j) for j in ARM_JOINTS]
     # The truth at the Kinect's times: the tracker at t + shift matches the reference at t.
     truth_stack = np.stack([joints[j] for j in ARM_JOINTS], axis=1)
-    at_kinect = alignment.resample(truth_t, truth_stack, kinect.timestamps - aligned.shift_s)
+    at_kinect = alignment.resample(truth_t, truth_stack, kinect.timestamps_s - aligned.shift_s)
 
-    compared = np.isfinite(at_kinect).all(axis=2) & np.isfinite(kinect.positions[:, columns]).all(axis=2)
+    compared = np.isfinite(at_kinect).all(axis=2) & np.isfinite(kinect.positions_m[:, columns]).all(axis=2)
     if not compared.any(axis=0).all():
         return None, f"no frame compares {ARM_JOINTS[int(np.argmin(compared.any(axis=0)))]}: its markers are lost"
 
@@ -133,9 +133,9 @@ def evaluate_pair(pair: Pair, kinect: Recording, truth: SubjectTruth) -> Tuple[O
     bone_names = list(bone_joints(kinect.profile))
     arm_bones = {b: ends for b, ends in bone_joints(kinect.profile).items() if b in ARM_BONES}
     return PairMetrics(
-        pair.subject, pair.exercise, len(kinect.timestamps), len(truth_t), aligned.shift_s, aligned.residual_m,
-        aligned.correlation, errors(kinect.positions), errors(filtered.positions),
-        _jitter_m(kinect.positions[:, columns]), _jitter_m(filtered.positions[:, columns]),
+        pair.subject, pair.exercise, len(kinect.timestamps_s), len(truth_t), aligned.shift_s, aligned.residual_m,
+        aligned.correlation, errors(kinect.positions_m), errors(filtered.positions_m),
+        _jitter_m(kinect.positions_m[:, columns]), _jitter_m(filtered.positions_m[:, columns]),
         {b: float(filtered.bone_lengths_m[-1, bone_names.index(b)]) for b in arm_bones},
         {b: float(np.nanmean(np.linalg.norm(joints[c] - joints[a], axis=1))) for b, (a, c) in arm_bones.items()},
     ), None

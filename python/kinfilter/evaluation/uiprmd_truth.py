@@ -56,11 +56,11 @@ def segment_poses(markers: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
 @dataclasses.dataclass(frozen=True)
 class SubjectTruth:
     """One subject's joint centres: ``joints[repetition][joint]`` (N, 3) metres in the lab frame
-    at that repetition's Vicon timestamps ``timestamps[repetition]``; ``residuals_m`` each SCoRE
+    at that repetition's Vicon timestamps ``timestamps_s[repetition]``; ``residuals_m`` each SCoRE
     fit's RMS gap between its two segments' estimates; ``frames`` the pooled frames."""
 
     joints: Dict[str, Dict[str, np.ndarray]]
-    timestamps: Dict[str, np.ndarray]
+    timestamps_s: Dict[str, np.ndarray]
     residuals_m: Dict[str, float]
     frames: int
 
@@ -71,8 +71,8 @@ def subject_truth(recordings: Dict[str, Recording]) -> SubjectTruth:
     if not recordings:
         raise ValueError("recordings: expected the Vicon recordings of one subject, got none")
     names = list(recordings)
-    lengths = [len(recordings[n].timestamps) for n in names]
-    pooled = np.concatenate([recordings[n].positions for n in names])
+    lengths = [len(recordings[n].timestamps_s) for n in names]
+    pooled = np.concatenate([recordings[n].positions_m for n in names])
     marker_names = recordings[names[0]].joint_names
 
     def markers(labels: Sequence[str]) -> np.ndarray:
@@ -86,9 +86,9 @@ def subject_truth(recordings: Dict[str, Recording]) -> SubjectTruth:
         forearm = segment_poses(markers([prefix + m for m in FOREARM]))
         for joint, (a, b) in ((f"Shoulder{side}", (thorax, upper_arm)), (f"Elbow{side}", (upper_arm, forearm))):
             fit = fit_joint_centre(a[0], a[1], b[0], b[1])
-            centres[joint] = fit.positions
+            centres[joint] = fit.positions_m
             residuals[joint] = fit.residual_m
         centres[f"Wrist{side}"] = markers([prefix + m for m in WRIST_MARKERS]).mean(axis=1)
     bounds = np.cumsum([0] + lengths)
     joints = {n: {j: c[bounds[i]:bounds[i + 1]] for j, c in centres.items()} for i, n in enumerate(names)}
-    return SubjectTruth(joints, {n: recordings[n].timestamps for n in names}, residuals, int(bounds[-1]))
+    return SubjectTruth(joints, {n: recordings[n].timestamps_s for n in names}, residuals, int(bounds[-1]))

@@ -158,9 +158,9 @@ def read_uiprmd(path: Path) -> Recording:
             positions[:, names.index(name)] = camera[:, joint]
             confidence[:, names.index(name)] = 1.0
     return Recording(
-        positions=positions,
+        positions_m=positions,
         confidence=confidence,
-        timestamps=np.arange(frames) / KINECT_RATE_HZ,
+        timestamps_s=np.arange(frames) / KINECT_RATE_HZ,
         profile="kinect_v2",
         joint_names=names,
         note="UI-PRMD stores no hands, hand tips or thumbs: they are NotTracked (NaN, confidence 0)",
@@ -175,9 +175,9 @@ def read_uiprmd_vicon(path: Path) -> Recording:
     positions = rows / _MM_PER_M
     positions[lost] = np.nan
     return Recording(
-        positions=positions,
+        positions_m=positions,
         confidence=(~lost).astype(np.float64),
-        timestamps=np.arange(len(rows)) / VICON_RATE_HZ,
+        timestamps_s=np.arange(len(rows)) / VICON_RATE_HZ,
         profile=None,
         joint_names=MARKER_NAMES,
     )
