@@ -1,7 +1,9 @@
 """Live filtering: OpenNI2 capture -> MediaPipe skeletons -> a filter per person -> view or file.
 
 Or, with no depth camera, a video file or a camera through OpenCV (``kinfilter.video_capture``)
--> MediaPipe's world landmarks -> the same filters and outputs, with no depth check.
+-> MediaPipe's world landmarks -> the same filters and outputs, with no depth check. Both give
+the filter Kinect v2's camera space (x to the camera's left, y up, z away:
+``kinfilter.camera_space``).
 
 The sensor runs in the C++ capture thread (OpenCV's: a Python reader thread) and hands frames
 over through its bounded queue; this
@@ -24,7 +26,7 @@ from typing import Callable, Dict, List, Optional
 
 import numpy as np
 
-from kinfilter import capture
+from kinfilter import camera_space, capture
 from kinfilter.filter import BONE_NAMES, Pose, Trajectory
 from kinfilter.multi import MultiFilter
 
@@ -252,7 +254,10 @@ def _open_source(closing: contextlib.ExitStack, uri: str, video, camera, queue_c
                 "the device does not support OpenNI2's depth-to-colour registration), so MediaPipe's "
                 "landmarks would take other pixels' depth")
         skeletons = closing.enter_context(MediaPipeSkeletonSource(session.depth_to_world))
-        return _Source(session, session._core.read, skeletons, session.depth_frame)
+        # The skeletons are in Kinect v2's camera space (x negated from OpenNI2's world): the
+        # depth check reads the map mirrored to match (kinfilter.camera_space).
+        return _Source(session, session._core.read, skeletons,
+                       lambda frame: camera_space.depth_frame(session.depth_frame(frame)))
     from kinfilter import video_capture
 
     session = closing.enter_context(video_capture.open_video(video, queue_capacity=queue_capacity) if camera is None

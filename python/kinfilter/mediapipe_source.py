@@ -4,15 +4,16 @@ MediaPipe Pose (BlazePose, ``model_complexity=1``: the model inside the wheel, s
 complexities 0 and 2 download theirs at run time and are refused) finds 33 landmarks in the
 colour image. Each is lifted to 3D with the depth map registered to the colour image: a robust
 depth of a small patch around its pixel (holes and patches straddling a depth edge rejected),
-then OpenNI2's depth-to-world conversion of the session, giving camera-frame metres. Its
-confidence is MediaPipe's visibility times the depth's validity. The skeleton is in the
-``blazepose`` profile: the 33 landmarks, then ``pelvis`` and ``neck``, the midpoints of the hips
-and of the shoulders.
+then OpenNI2's depth-to-world conversion of the session with x negated, giving metres in
+Kinect v2's camera space (x to the camera's left, y up, z away: ``kinfilter.camera_space``, a
+right-handed frame, which the body model needs). Its confidence is MediaPipe's visibility times
+the depth's validity. The skeleton is in the ``blazepose`` profile: the 33 landmarks, then
+``pelvis`` and ``neck``, the midpoints of the hips and of the shoulders.
 
 Without depth (a video or a webcam: ``kinfilter.video_capture``) the source gives MediaPipe's
-world landmarks instead: its own 3D estimate in metres with the origin between the hips, y turned
-up to the frame the depth-lifted skeleton has (x right, y up, z away from the camera), confidence
-MediaPipe's visibility.
+world landmarks instead: its own 3D estimate in metres with the origin between the hips, turned
+180 degrees about z into the axes the depth-lifted skeleton has (Kinect v2's camera space),
+confidence MediaPipe's visibility.
 
 The source has the interface of the C++ sources (``profile``, ``skeletons_for(frame,
 timeout_s)``), and runs on the consumer's side of the capture queue (``kinfilter live``): a
@@ -37,6 +38,7 @@ from typing import Callable, List, Optional
 import numpy as np
 
 from kinfilter import _core
+from kinfilter.camera_space import FROM_MEDIAPIPE_WORLD, FROM_OPENNI2_WORLD
 
 PROFILE_NAME = "blazepose"
 LANDMARK_COUNT = 33
@@ -99,9 +101,11 @@ def patch_depth(depth: np.ndarray, depth_unit_m: float, x_px: float, y_px: float
 def lift_landmarks(landmarks_px: np.ndarray, visibility: np.ndarray, depth: np.ndarray, depth_unit_m: float,
                    depth_to_world: DepthToWorld, config: LiftConfig = LiftConfig()) -> _core.Skeleton:
     """The ``blazepose`` skeleton of 33 landmarks at depth-map pixels ``landmarks_px`` (33, 2)
-    with MediaPipe's ``visibility`` (33,): positions (35, 3) camera-frame metres (nan where the
-    depth has none), confidence = visibility x the depth's validity; pelvis and neck the
-    midpoints of the hips and shoulders, as confident as the less confident of the two."""
+    with MediaPipe's ``visibility`` (33,), lifted by ``depth_to_world`` (OpenNI2's converter: x
+    to the image's right, y up, z away): positions (35, 3) metres in Kinect v2's camera space,
+    that converter's x negated (nan where the depth has none), confidence = visibility x the
+    depth's validity; pelvis and neck the midpoints of the hips and shoulders, as confident as
+    the less confident of the two."""
     landmarks_px = np.asarray(landmarks_px, dtype=np.float64)
     visibility = np.asarray(visibility, dtype=np.float64)
     if landmarks_px.shape != (LANDMARK_COUNT, 2):
@@ -116,7 +120,7 @@ def lift_landmarks(landmarks_px: np.ndarray, visibility: np.ndarray, depth: np.n
     for i, ((x_px, y_px), seen) in enumerate(zip(landmarks_px, visibility)):
         depth_m, validity = patch_depth(depth, depth_unit_m, x_px, y_px, config)
         if validity > 0.0:
-            positions[i] = depth_to_world(float(x_px), float(y_px), depth_m)
+            positions[i] = np.asarray(depth_to_world(float(x_px), float(y_px), depth_m)) * FROM_OPENNI2_WORLD
             confidence[i] = float(np.clip(seen, 0.0, 1.0)) * validity
     return _with_midpoints(profile, positions, confidence)
 
@@ -124,8 +128,9 @@ def lift_landmarks(landmarks_px: np.ndarray, visibility: np.ndarray, depth: np.n
 def world_skeleton(world_m: np.ndarray, visibility: np.ndarray) -> _core.Skeleton:
     """The ``blazepose`` skeleton of MediaPipe's 33 world landmarks ``world_m`` (33, 3) in its frame
     (metres, origin between the hips, x right, y down, z away from the camera) with their
-    ``visibility`` (33,): positions (35, 3) with y turned up (x right, y up, z away, as
-    ``lift_landmarks`` gives them), confidence = visibility; pelvis and neck as there."""
+    ``visibility`` (33,): positions (35, 3) turned 180 degrees about z (x left, y up, z away: the
+    axes ``lift_landmarks`` gives, Kinect v2's camera space), confidence = visibility; pelvis and
+    neck as there."""
     world_m = np.asarray(world_m, dtype=np.float64)
     visibility = np.asarray(visibility, dtype=np.float64)
     if world_m.shape != (LANDMARK_COUNT, 3):
@@ -135,13 +140,9 @@ def world_skeleton(world_m: np.ndarray, visibility: np.ndarray) -> _core.Skeleto
     profile = _core.profile(PROFILE_NAME)
     positions = np.full((profile.joint_count, 3), np.nan)
     confidence = np.zeros(profile.joint_count)
-    positions[:LANDMARK_COUNT] = world_m * _Y_UP
+    positions[:LANDMARK_COUNT] = world_m * FROM_MEDIAPIPE_WORLD
     confidence[:LANDMARK_COUNT] = np.clip(visibility, 0.0, 1.0)
     return _with_midpoints(profile, positions, confidence)
-
-
-# MediaPipe's world frame has y down; the profile's (OpenNI2's depth-to-world) has it up.
-_Y_UP = np.array([1.0, -1.0, 1.0])
 
 
 def _with_midpoints(profile, positions: np.ndarray, confidence: np.ndarray) -> _core.Skeleton:
@@ -191,9 +192,10 @@ class MediaPipeSkeletonSource:
     """MediaPipe Pose on each frame's colour image, lifted to 3D with its depth map; one person.
 
     depth_to_world: the session's converter (``Session.depth_to_world``): a depth pixel and a
-    depth in metres to camera-frame metres; None where there is no depth (a video, a webcam):
-    the skeleton is then MediaPipe's world landmarks (``world_skeleton``) and a frame needs only
-    ``color``. lift: how depths are read (LiftConfig).
+    depth in metres to OpenNI2's camera-frame metres (the skeleton has its x negated, and the
+    depth check needs ``camera_space.depth_frame`` to match); None where there is no depth (a
+    video, a webcam): the skeleton is then MediaPipe's world landmarks (``world_skeleton``) and a
+    frame needs only ``color``. lift: how depths are read (LiftConfig).
     min_detection_confidence, min_tracking_confidence: MediaPipe Pose's own, in [0, 1].
     Raises ImportError naming the extra when MediaPipe is not installed.
     """

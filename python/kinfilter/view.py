@@ -54,9 +54,10 @@ SHAPE_ENTITIES = {"sphere": "spheres", "capsule": "capsules", "box": "boxes"}
 JOINT_RADIUS_M = 0.015
 BONE_RADIUS_M = 0.006
 # Each profile's camera frame as Rerun names axes: Azure Kinect x right, y down, z forward; Kinect
-# v2 camera space x to the sensor's left, y up, z forward; NiTE, and MediaPipe's landmarks as
-# kinfilter.mediapipe_source lifts them through OpenNI2's converter, x right, y up, z forward.
-VIEW_COORDINATES = {"azure_kinect": "RDF", "kinect_v2": "LUF", "openni": "RUF", "blazepose": "RUF"}
+# v2 camera space x to the sensor's left, y up, z forward, and so MediaPipe's landmarks as
+# kinfilter.mediapipe_source gives them (kinfilter.camera_space); NiTE, OpenNI2's world, x right,
+# y up, z forward.
+VIEW_COORDINATES = {"azure_kinect": "RDF", "kinect_v2": "LUF", "openni": "RUF", "blazepose": "LUF"}
 
 
 def _rerun():

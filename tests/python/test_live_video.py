@@ -40,7 +40,8 @@ def run_offline(script: str, cwd) -> subprocess.CompletedProcess:
 
 
 def check_metres_and_hip_centred(positions: np.ndarray) -> None:
-    """(T, 35, 3) poses of the photograph's person in MediaPipe's world frame, y turned up."""
+    """(T, 35, 3) poses of the photograph's person: MediaPipe's world landmarks in Kinect v2's
+    camera space (x to the camera's left, y up, z away)."""
     assert np.isfinite(positions).all()
     # The origin is between her hips in every frame, however the photograph moved and was scaled.
     assert np.abs(positions[:, joint("pelvis")]).max() < 0.05
@@ -50,8 +51,8 @@ def check_metres_and_hip_centred(positions: np.ndarray) -> None:
     assert (0.25 < shoulders_m).all() and (shoulders_m < 0.5).all(), shoulders_m
     neck_up_m = positions[:, joint("neck"), 1] - positions[:, joint("pelvis"), 1]
     assert (0.2 < neck_up_m).all() and (neck_up_m < 0.8).all(), neck_up_m
-    # Her right side is the image's left, x is the image's right.
-    assert (positions[:, joint("right_shoulder"), 0] < positions[:, joint("left_shoulder"), 0]).all()
+    # Her right side is the image's left, where x points.
+    assert (positions[:, joint("right_shoulder"), 0] > positions[:, joint("left_shoulder"), 0]).all()
 
 
 def test_live_video_through_the_cli_filters_her_in_every_frame(video, tmp_path):
@@ -175,11 +176,12 @@ def test_a_camera_that_the_loop_does_not_keep_up_with_drops_its_oldest_frames_co
     session.close()
 
 
-def test_world_landmarks_make_a_blazepose_skeleton_with_y_turned_up():
+def test_world_landmarks_make_a_blazepose_skeleton_turned_about_z():
     world_m = np.column_stack([np.linspace(-0.3, 0.3, 33), np.linspace(-0.8, 0.8, 33), np.linspace(0.0, 0.1, 33)])
     visibility = np.linspace(0.0, 1.0, 33)
     skeleton = world_skeleton(world_m, visibility)
-    np.testing.assert_allclose(skeleton.positions_m[:33], world_m * [1, -1, 1])
+    # 180 degrees about z: x to the camera's left and y up, z still away from the camera.
+    np.testing.assert_allclose(skeleton.positions_m[:33], world_m * [-1, -1, 1])
     np.testing.assert_allclose(skeleton.confidence[:33], visibility)
     left, right = joint("left_hip"), joint("right_hip")
     np.testing.assert_allclose(skeleton.positions_m[joint("pelvis")], (skeleton.positions_m[left] + skeleton.positions_m[right]) / 2)

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from kinfilter import _core
+from kinfilter.camera_space import FROM_OPENNI2_WORLD
 from kinfilter.mediapipe_source import LiftConfig, lift_landmarks, patch_depth
 
 import astronaut_scene
@@ -72,7 +73,9 @@ def test_lifted_landmarks_make_a_blazepose_skeleton_with_midpoints():
     # Of a landmark's 7 x 7 patch, the columns left of the hole have depth; at least half must.
     validity = np.clip(48 - pixels[:, 0], 0, 7) / 7
     seen = validity >= 0.5
-    np.testing.assert_allclose(skeleton.positions_m[:33][seen], np.column_stack([pixels[seen], np.full(seen.sum(), 2.0)]))
+    # In Kinect v2's camera space: the converter's x negated (kinfilter.camera_space).
+    np.testing.assert_allclose(skeleton.positions_m[:33][seen],
+                               np.column_stack([-pixels[seen, 0], pixels[seen, 1], np.full(seen.sum(), 2.0)]))
     np.testing.assert_allclose(skeleton.confidence[:33], np.where(seen, visibility * validity, 0.0))
     assert np.isnan(skeleton.positions_m[:33][~seen]).all() and 0 < seen.sum() < 33
     for joint, (a, b) in (("pelvis", ("left_hip", "right_hip")), ("neck", ("left_shoulder", "right_shoulder"))):
@@ -99,6 +102,7 @@ def test_bad_arguments_are_value_errors_naming_them(call, message):
 
 def test_mediapipe_finds_the_marked_joints_at_their_pixels_and_depths_through_openni2(run_capture, tmp_path):
     r = run_capture(offline("""
+        from kinfilter.camera_space import FROM_OPENNI2_WORLD
         from kinfilter.mediapipe_source import MediaPipeSkeletonSource
         with capture.open(URI) as s:
             frames = [f for f in (s.read(5.0) for _ in range(3)) if f.color is not None]
@@ -112,7 +116,8 @@ def test_mediapipe_finds_the_marked_joints_at_their_pixels_and_depths_through_op
             result["count"] = len(skeletons)
             result["positions"] = np.nan_to_num(person.positions_m, nan=-1.0).tolist()
             result["confidence"] = person.confidence.tolist()
-            result["on_map"] = [list(s.world_to_depth(p)) if np.isfinite(p).all() else None
+            # Back from Kinect v2's camera space to OpenNI2's world, which the converter projects.
+            result["on_map"] = [list(s.world_to_depth(p * FROM_OPENNI2_WORLD)) if np.isfinite(p).all() else None
                                 for p in person.positions_m]
             result["pixels"] = pixels.tolist()
             result["visibility"] = visibility.tolist()
