@@ -72,7 +72,7 @@ def test_the_depth_path_gives_her_facing_the_camera_raw_and_filtered(run_capture
     assert r["poses"] >= FRAMES - 1
     raw = np.array(r["raw"])
     assert len(raw) >= FRAMES - 1 and np.isfinite(raw[:, [joint(n) for n in ("nose", "neck")]]).all()
-    filtered = kinfilter.read(tmp_path / "poses.npz").positions
+    filtered = kinfilter.read(tmp_path / "poses.npz").positions_m
     placed = (np.load(tmp_path / "poses.npz")["flags"][:, joint("pelvis")] & NO_DATA) == 0
     seen = np.isfinite(raw[:, joint("pelvis")]).all(axis=1)  # the hips' pixels mostly have no depth
     assert placed.sum() >= FRAMES // 2 and seen.sum() >= 1, (placed, seen)
@@ -98,7 +98,7 @@ print(json.dumps(raw))
 """, tmp_path)
     assert done.returncode == 0, done.stderr
     raw = np.array(json.loads(done.stdout.splitlines()[-1]))
-    filtered = kinfilter.read(tmp_path / "poses.npz").positions
+    filtered = kinfilter.read(tmp_path / "poses.npz").positions_m
     assert len(raw) == len(filtered) == FRAMES
     # Hip-centred: the camera lies back along the optical axis, -z in the live camera space.
     for what, poses in (("raw", raw), ("filtered", filtered)):
