@@ -15,7 +15,7 @@ using namespace kinfilter;
 
 namespace kinfilter_bindings {
 
-PyDepthFrame::PyDepthFrame(const py::object& pixels, const DepthIntrinsics& camera) : intrinsics(camera) {
+PyDepthImage::PyDepthImage(const py::object& pixels, const DepthIntrinsics& camera) : intrinsics(camera) {
   intrinsics.validate("intrinsics");
   // A numpy array only: a list or a scalar carries no dtype saying millimetres.
   if (!py::isinstance<py::array>(pixels)) {
@@ -34,7 +34,7 @@ PyDepthFrame::PyDepthFrame(const py::object& pixels, const DepthIntrinsics& came
 
 }  // namespace kinfilter_bindings
 
-using kinfilter_bindings::PyDepthFrame;
+using kinfilter_bindings::PyDepthImage;
 
 void bind_depth(py::module_& m) {
   py::class_<DepthIntrinsics>(m, "DepthIntrinsics",
@@ -69,13 +69,13 @@ void bind_depth(py::module_& m) {
         return s.str();
       });
 
-  py::class_<PyDepthFrame>(m, "DepthFrame",
+  py::class_<PyDepthImage>(m, "DepthImage",
                            "The depth map that came with a pose frame, for the depth check of "
                            "PoseFilter.update: depth_mm (height_px, width_px) uint16 millimetres along the "
                            "optical axis, 0 = no depth, kept as given (no copy of a C-contiguous array).")
       .def(py::init<const py::object&, const DepthIntrinsics&>(), py::arg("depth_mm"), py::arg("intrinsics"),
            "ValueError naming depth_mm (not a uint16 array, or not of the intrinsics' shape) or a field of "
            "intrinsics.")
-      .def_property_readonly("depth_mm", [](const PyDepthFrame& d) { return d.depth_mm; })
-      .def_readonly("intrinsics", &PyDepthFrame::intrinsics);
+      .def_property_readonly("depth_mm", [](const PyDepthImage& d) { return d.depth_mm; })
+      .def_readonly("intrinsics", &PyDepthImage::intrinsics);
 }

@@ -18,7 +18,7 @@ using namespace kinfilter;
 using kinfilter_bindings::bind_config;
 using kinfilter_bindings::bind_enum;
 using kinfilter_bindings::DoubleArray;
-using kinfilter_bindings::PyDepthFrame;
+using kinfilter_bindings::PyDepthImage;
 using kinfilter_bindings::require_shape;
 
 namespace {
@@ -216,7 +216,7 @@ void bind_filter(py::module_& m) {
       .def(
           "update",
           [](PoseFilter& f, const DoubleArray& positions, std::optional<DoubleArray> confidence,
-             std::optional<double> t_s, const std::optional<PyDepthFrame>& depth, const py::object& learner,
+             std::optional<double> t_s, const std::optional<PyDepthImage>& depth, const py::object& learner,
              double learn_confidence_threshold) {
             // The learner's stage in C++ terms: the frame's observed lengths are measured here,
             // and the Python learner called once with them (it keeps its own state).
@@ -236,7 +236,7 @@ void bind_filter(py::module_& m) {
             }
             return with_frame(f, positions, confidence, [&](const auto& p, const auto& c) {
               if (!depth) return f.update(p, c, t_s, nullptr, learn);
-              const DepthFrame view = depth->view();
+              const DepthImage view = depth->view();
               return f.update(p, c, t_s, &view, learn);
             });
           },
@@ -244,7 +244,7 @@ void bind_filter(py::module_& m) {
           py::arg("depth") = py::none(), py::arg("learner") = py::none(),
           py::arg("learn_confidence_threshold") = 0.0,
           "Filters one frame; returns the poses that became available (list of Pose). depth: the\n"
-          "DepthFrame that came with it (the depth check), or None. learner: called once the frame\n"
+          "DepthImage that came with it (the depth check), or None. learner: called once the frame\n"
           "is accepted and before it is solved, as learner(observed (1, 8) m, positions,\n"
           "confidence), with the bones' observed_bone_lengths at learn_confidence_threshold; it\n"
           "returns the (8,) lengths in metres to solve the frame with, or None to keep the model's.\n"

@@ -13,7 +13,7 @@
 namespace py = pybind11;
 using namespace kinfilter;
 using kinfilter_bindings::DoubleArray;
-using kinfilter_bindings::PyDepthFrame;
+using kinfilter_bindings::PyDepthImage;
 using kinfilter_bindings::require_shape;
 
 namespace {
@@ -144,15 +144,15 @@ void bind_multi(py::module_& m) {
            py::arg("multi_config") = MultiFilterConfig{})
       .def(
           "update",
-          [](MultiFilter& f, const py::sequence& bodies, double t_s, const std::optional<PyDepthFrame>& depth) {
+          [](MultiFilter& f, const py::sequence& bodies, double t_s, const std::optional<PyDepthImage>& depth) {
             const std::vector<BodyFrame> frame = body_frames(bodies, f.profile());
             if (!depth) return f.update(frame, t_s);
-            const DepthFrame view = depth->view();
+            const DepthImage view = depth->view();
             return f.update(frame, t_s, &view);
           },
           py::arg("bodies"), py::arg("t_s"), py::arg("depth") = py::none(),
           "Filters one tracker frame: bodies a sequence of (body_id, positions (J, 3),\n"
-          "confidence (J,) or None), t_s seconds, depth the DepthFrame that came with it or None.\n"
+          "confidence (J,) or None), t_s seconds, depth the DepthImage that came with it or None.\n"
           "Returns {body_id: [Pose, ...]} of the poses\n"
           "released, oldest first; a body retired or restarted by this frame gives the poses\n"
           "its old filter held back first.")

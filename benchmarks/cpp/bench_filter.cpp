@@ -42,8 +42,8 @@ const DepthMatrix& near_wall_mm() {
   static const DepthMatrix d = DepthMatrix::Constant(424, 512, 500);
   return d;
 }
-DepthFrame near_wall() {
-  return DepthFrame{DepthIntrinsics::from_field_of_view(512, 424, 70.6 * M_PI / 180.0, 60.0 * M_PI / 180.0),
+DepthImage near_wall() {
+  return DepthImage{DepthIntrinsics::from_field_of_view(512, 424, 70.6 * M_PI / 180.0, 60.0 * M_PI / 180.0),
                     near_wall_mm()};
 }
 
@@ -60,7 +60,7 @@ void full_frame(benchmark::State& state, const char* trial, Placement placement,
   }
   PoseFilter f(k, BodyModel::from_height(1.70), config);
   const Eigen::VectorXd ones = Eigen::VectorXd::Ones(25);
-  const DepthFrame depth = near_wall();
+  const DepthImage depth = near_wall();
   std::size_t i = 0;
   double t = 0.0;
   // Each frame's own time too: the mean hides that a few frames (collision searches) cost far
@@ -190,7 +190,7 @@ void depth_check_pose(benchmark::State& state) {
   const auto& frames = recording();
   const SkeletonProfile& k = profile("kinect_v2");
   const SelfCollision shapes(k, BodyModel::from_height(1.70), CollisionConfig{});
-  const DepthFrame depth = near_wall();
+  const DepthImage depth = near_wall();
   const JointMask usable(25, 1);
   std::size_t i = 0;
   for (auto _ : state) {

@@ -54,7 +54,7 @@ Vec3 DepthIntrinsics::depth_to_world(double u_px, double v_px, double z_m) const
   return {(u_px - cx_px) * z_m / fx_px, (cy_px - v_px) * z_m / fy_px, z_m};
 }
 
-void DepthFrame::validate(const std::string& name) const {
+void DepthImage::validate(const std::string& name) const {
   intrinsics.validate(name + ".intrinsics");
   if (depth_mm.rows() != intrinsics.height_px || depth_mm.cols() != intrinsics.width_px) {
     std::ostringstream s;
@@ -65,7 +65,7 @@ void DepthFrame::validate(const std::string& name) const {
   }
 }
 
-std::optional<double> surface_depth_m(const DepthFrame& depth, double u_px, double v_px,
+std::optional<double> surface_depth_m(const DepthImage& depth, double u_px, double v_px,
                                       double half_size_px) {
   const DepthIntrinsics& k = depth.intrinsics;
   int valid = 0;
@@ -110,7 +110,7 @@ std::optional<double> depth_check_radius_m(const SkeletonProfile& profile, const
 }
 
 JointMask depth_check(const SkeletonProfile& profile, const SelfCollision& shapes,
-                      const DepthFrame& depth, PositionsMatrix& observed,
+                      const DepthImage& depth, PositionsMatrix& observed,
                       const JointMask& usable) {
   const DepthIntrinsics& k = depth.intrinsics;
   JointMask moved(profile.joint_count(), 0);

@@ -179,7 +179,7 @@ MultiFilter::MultiFilter(const SkeletonProfile& profile, const BodyModel& model,
 }
 
 std::map<BodyId, std::vector<Pose>> MultiFilter::update(const std::vector<BodyFrame>& bodies,
-                                                       double t_s, const DepthFrame* depth) {
+                                                       double t_s, const DepthImage* depth) {
   if (depth) depth->validate("depth");
   const BodyRoster::Changes changes = roster_.observe(bodies, t_s);
   std::map<BodyId, std::vector<Pose>> out;

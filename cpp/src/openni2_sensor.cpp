@@ -157,6 +157,7 @@ void OpenNI2Sensor::open_stream(OniSensorType type, SensorType sensor) {
     s.info.supported_modes.push_back(to_mode(sensor_info->pSupportedVideoModes[i]));
   }
   if (sensor == SensorType::depth && options_.depth_width_px > 0 && !file_) select_mode(s.handle, *sensor_info);
+  refuse_mirroring(s.handle, sensor);
   OniVideoMode mode{};
   int size = sizeof(mode);
   if (a_->stream_get_property(s.handle, ONI_STREAM_PROPERTY_VIDEO_MODE, &mode, &size) == ONI_STATUS_OK) {
@@ -179,6 +180,26 @@ void OpenNI2Sensor::open_stream(OniSensorType type, SensorType sensor) {
     }
   }
   opened_.push_back(s);
+}
+
+// A mirrored image shows the performer's mirror image, whose left the tracker labels right: the
+// skeleton is then a left-handed body, which the filter's right-handed model cannot fit (its
+// forward would point out of the back). A live device is asked to stop mirroring; a device that
+// will not, or a recording made mirrored, is refused.
+void OpenNI2Sensor::refuse_mirroring(OniStreamHandle stream, SensorType sensor) {
+  if (!file_) {
+    const OniBool off = FALSE;
+    a_->stream_set_property(stream, ONI_STREAM_PROPERTY_MIRRORING, &off, sizeof(off));  // judged by the read below
+  }
+  OniBool mirrored = FALSE;
+  int size = sizeof(mirrored);
+  if (a_->stream_get_property(stream, ONI_STREAM_PROPERTY_MIRRORING, &mirrored, &size) != ONI_STATUS_OK) return;
+  if (mirrored == FALSE) return;
+  a_->stream_destroy(stream);
+  throw CaptureError("the " + sensor_name(sensor) + " stream of " + uri_ +
+                     (file_ ? " was recorded mirrored" : " mirrors its images and will not stop") +
+                     ": a mirrored image gives a mirror-image body, which the filter's model would fit wrongly; record or capture "
+                     "with mirroring off");
 }
 
 void OpenNI2Sensor::select_mode(OniStreamHandle stream, const OniSensorInfo& sensor_info) {

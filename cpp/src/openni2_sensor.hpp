@@ -44,6 +44,7 @@ class OpenNI2Sensor final : public Sensor {
 
   void open_stream(OniSensorType type, SensorType sensor);
   void select_mode(OniStreamHandle stream, const OniSensorInfo& sensor_info);
+  void refuse_mirroring(OniStreamHandle stream, SensorType sensor);
   void register_depth_to_color();
   void close_all();
   double depth_unit_m() const;

@@ -47,13 +47,13 @@ std::vector<Stage> frame_stages(const FilterConfig& config) {
 
 std::vector<Pose> PoseFilter::update(const Eigen::Ref<const PositionsMatrix>& positions,
                                      const Eigen::Ref<const ConfidenceVector>& confidence,
-                                     std::optional<double> t_s, const DepthFrame* depth) {
+                                     std::optional<double> t_s, const DepthImage* depth) {
   return update(positions, confidence, t_s, depth, nullptr);
 }
 
 std::vector<Pose> PoseFilter::update(const Eigen::Ref<const PositionsMatrix>& positions,
                                      const Eigen::Ref<const ConfidenceVector>& confidence,
-                                     std::optional<double> t_s, const DepthFrame* depth,
+                                     std::optional<double> t_s, const DepthImage* depth,
                                      const BoneLearner& learner) {
   // The clock as frame_time() reads it.
   const long steps = t_s ? 0 : (state_.last_input_t_s ? state_.clock_steps + 1 : 0);

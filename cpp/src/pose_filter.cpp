@@ -159,7 +159,7 @@ void PoseFilter::set_segment_mesh(Segment segment, const Eigen::Ref<const Positi
 
 void PoseFilter::check_frame(const Eigen::Ref<const PositionsMatrix>& positions,
                              const Eigen::Ref<const ConfidenceVector>& confidence,
-                             std::optional<double> t_s, const DepthFrame* depth) const {
+                             std::optional<double> t_s, const DepthImage* depth) const {
   check_observation(profile_, positions, confidence);
   // Without t_s, the default clock: one period after the previous frame.
   if (t_s) check_frame_time(*t_s, state_.last_input_t_s);

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['BodyModel', 'BodyRoster', 'Capture', 'CaptureError', 'CaptureOptions', 'CaptureStats', 'ClavicleReference', 'CollisionConfig', 'DepthFrame', 'DepthIntrinsics', 'DeviceInfo', 'FilterConfig', 'FollowerJoint', 'Frame', 'GirdleReference', 'HeightSource', 'HeightSums', 'HoltConfig', 'HoltFilter', 'Interpolation', 'JointFlag', 'KeraalFileSkeletonSource', 'Limb', 'LimbJoints', 'LimbLimits', 'MultiFilter', 'MultiFilterConfig', 'NiteSkeletonSource', 'OneEuroConfig', 'OneEuroFilter', 'PERFORMER_FILE_VERSION', 'Performer', 'PlacedShape', 'Placement', 'Pose', 'PoseFilter', 'RecordingInfo', 'SelfCollision', 'SensorType', 'Skeleton', 'SkeletonProfile', 'SkeletonSource', 'SmootherConfig', 'StandInConfig', 'StandInMode', 'StreamInfo', 'TrunkReferences', 'TrustConfig', 'VideoMode', 'add_height_estimates', 'bone_names', 'built_with_openni2', 'contini_ratios', 'depth_intrinsics', 'frame_times_ns', 'height_range_m', 'interpolation_delay_frames', 'joint_angle_names', 'limb_names', 'list_devices', 'load_openni2', 'load_performer', 'max_coordinate_m', 'observed_bone_lengths', 'openni2_library_path', 'profile', 'profile_names', 'read_keraal_kinect_table', 'record', 'recording_info', 'segment_names']
+__all__: list[str] = ['BodyModel', 'BodyRoster', 'Capture', 'CaptureError', 'CaptureOptions', 'CaptureStats', 'ClavicleReference', 'CollisionConfig', 'DepthImage', 'DepthIntrinsics', 'DeviceInfo', 'FilterConfig', 'FollowerJoint', 'Frame', 'GirdleReference', 'HeightSource', 'HeightSums', 'HoltConfig', 'HoltFilter', 'Interpolation', 'JointFlag', 'KeraalFileSkeletonSource', 'Limb', 'LimbJoints', 'LimbLimits', 'MultiFilter', 'MultiFilterConfig', 'NiteSkeletonSource', 'OneEuroConfig', 'OneEuroFilter', 'PERFORMER_FILE_VERSION', 'Performer', 'PlacedShape', 'Placement', 'Pose', 'PoseFilter', 'RecordingInfo', 'SelfCollision', 'SensorType', 'Skeleton', 'SkeletonProfile', 'SkeletonSource', 'SmootherConfig', 'StandInConfig', 'StandInMode', 'StreamInfo', 'TrunkReferences', 'TrustConfig', 'VideoMode', 'add_height_estimates', 'bone_names', 'built_with_openni2', 'contini_ratios', 'depth_intrinsics', 'frame_times_ns', 'height_range_m', 'interpolation_delay_frames', 'joint_angle_names', 'limb_names', 'list_devices', 'load_openni2', 'load_performer', 'max_coordinate_m', 'observed_bone_lengths', 'openni2_library_path', 'profile', 'profile_names', 'read_keraal_kinect_table', 'record', 'recording_info', 'segment_names']
 class Limb:
     """
     The four two-bone chains, in the core's limb order (limb_names()).
@@ -295,7 +295,7 @@ class DepthIntrinsics:
     @property
     def width_px(self) -> int:
         ...
-class DepthFrame:
+class DepthImage:
     """
     The depth map that came with a pose frame, for the depth check of PoseFilter.update: depth_mm (height_px, width_px) uint16 millimetres along the optical axis, 0 = no depth, kept as given (no copy of a C-contiguous array).
     """
@@ -1075,10 +1075,10 @@ class PoseFilter:
         Gives a segment a triangle mesh as its detailed collision shape (see
         SelfCollision.set_segment_mesh); filter_sequence uses it too.
         """
-    def update(self, positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], confidence: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, t_s: typing.SupportsFloat | typing.SupportsIndex | None = None, depth: DepthFrame | None = None, learner: typing.Any = None, learn_confidence_threshold: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> list[Pose]:
+    def update(self, positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], confidence: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None, t_s: typing.SupportsFloat | typing.SupportsIndex | None = None, depth: DepthImage | None = None, learner: typing.Any = None, learn_confidence_threshold: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> list[Pose]:
         """
         Filters one frame; returns the poses that became available (list of Pose). depth: the
-        DepthFrame that came with it (the depth check), or None. learner: called once the frame
+        DepthImage that came with it (the depth check), or None. learner: called once the frame
         is accepted and before it is solved, as learner(observed (1, 8) m, positions,
         confidence), with the bones' observed_bone_lengths at learn_confidence_threshold; it
         returns the (8,) lengths in metres to solve the frame with, or None to keep the model's.
@@ -1533,10 +1533,10 @@ class MultiFilter:
         """
         {body_id: [Pose, ...]} held back by each live filter's delay; every body is forgotten.
         """
-    def update(self, bodies: collections.abc.Sequence, t_s: typing.SupportsFloat | typing.SupportsIndex, depth: DepthFrame | None = None) -> dict[int, list[Pose]]:
+    def update(self, bodies: collections.abc.Sequence, t_s: typing.SupportsFloat | typing.SupportsIndex, depth: DepthImage | None = None) -> dict[int, list[Pose]]:
         """
         Filters one tracker frame: bodies a sequence of (body_id, positions (J, 3),
-        confidence (J,) or None), t_s seconds, depth the DepthFrame that came with it or None.
+        confidence (J,) or None), t_s seconds, depth the DepthImage that came with it or None.
         Returns {body_id: [Pose, ...]} of the poses
         released, oldest first; a body retired or restarted by this frame gives the poses
         its old filter held back first.

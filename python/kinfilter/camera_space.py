@@ -22,7 +22,7 @@ camera along its optical axis, metres; right-handed, as Kinect v2's and Azure Ki
   frame whose x is to the left the same camera counts its columns from the right: the depth
   map mirrored (as a Kinect v2's own depth map is) with the optical axis at column
   W - 1 - cx, where u' = (W - 1 - cx) + fx x' / z is exactly column W - 1 - u
-  (``depth_frame``), so the check reads the pixels the landmarks were lifted from.
+  (``depth_image``), so the check reads the pixels the landmarks were lifted from.
 """
 
 from __future__ import annotations
@@ -47,12 +47,12 @@ def mirrored_intrinsics(intrinsics: _core.DepthIntrinsics) -> _core.DepthIntrins
                                  cx_px=intrinsics.width_px - 1 - intrinsics.cx_px, cy_px=intrinsics.cy_px)
 
 
-def depth_frame(depth: _core.DepthFrame) -> _core.DepthFrame:
+def depth_image(depth: _core.DepthImage) -> _core.DepthImage:
     """The depth check's frame for skeletons in Kinect v2's camera space: ``depth``, a depth map
-    as the camera gave it (unmirrored) with its OpenNI2 intrinsics (``Session.depth_frame``),
+    as the camera gave it (unmirrored) with its OpenNI2 intrinsics (``Session.depth_image``),
     mirrored left to right (a copy: the check needs a C-contiguous map)."""
     mirrored = np.ascontiguousarray(np.asarray(depth.depth_mm)[:, ::-1])
-    return _core.DepthFrame(mirrored, mirrored_intrinsics(depth.intrinsics))
+    return _core.DepthImage(mirrored, mirrored_intrinsics(depth.intrinsics))
 
 
-__all__ = ["FROM_MEDIAPIPE_WORLD", "FROM_OPENNI2_WORLD", "depth_frame", "mirrored_intrinsics"]
+__all__ = ["FROM_MEDIAPIPE_WORLD", "FROM_OPENNI2_WORLD", "depth_image", "mirrored_intrinsics"]

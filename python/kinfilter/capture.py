@@ -20,6 +20,7 @@ import atexit
 import dataclasses
 import os
 import threading
+import warnings
 import weakref
 from typing import Iterator, List, Optional, Union
 
@@ -160,13 +161,19 @@ class Session:
         (``depth_to_world``), from the stream's resolution and fields of view."""
         return _core.depth_intrinsics(self._core.streams[0])
 
-    def depth_frame(self, frame: Frame) -> _core.DepthFrame:
+    def depth_image(self, frame: Frame) -> _core.DepthImage:
         """A frame's depth map as ``kinfilter.Filter.update(..., depth=)`` takes it: millimetres
         (a 100 um stream's counts rounded to them) with this session's ``depth_intrinsics``."""
         depth = frame.depth
         if frame.depth_unit_m != 1e-3:
             depth = np.round(depth * (frame.depth_unit_m / 1e-3)).clip(0, np.iinfo(np.uint16).max).astype(np.uint16)
-        return _core.DepthFrame(depth, self.depth_intrinsics)
+        return _core.DepthImage(depth, self.depth_intrinsics)
+
+    def depth_frame(self, frame: Frame) -> _core.DepthImage:
+        """Deprecated name of ``depth_image`` (until kinfilter 0.3)."""
+        warnings.warn("Session.depth_frame is deprecated and goes in kinfilter 0.3: use .depth_image",
+                      DeprecationWarning, stacklevel=2)
+        return self.depth_image(frame)
 
     def start_recording(self, path) -> None:
         """Records the session's streams to an ``.oni`` file until ``stop_recording``/``close``."""

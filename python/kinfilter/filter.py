@@ -82,10 +82,10 @@ def _real_array(value, name: str) -> np.ndarray:
 
 
 def _check_depth(depth) -> None:
-    """ValueError naming ``depth`` unless it is a ``kinfilter.DepthFrame`` or None (the frame
+    """ValueError naming ``depth`` unless it is a ``kinfilter.DepthImage`` or None (the frame
     checked its array and camera when it was made)."""
-    if depth is not None and not isinstance(depth, _core.DepthFrame):
-        raise ValueError(f"depth: expected a kinfilter.DepthFrame (a uint16 millimetre map with its "
+    if depth is not None and not isinstance(depth, _core.DepthImage):
+        raise ValueError(f"depth: expected a kinfilter.DepthImage (a uint16 millimetre map with its "
                          f"DepthIntrinsics) or None, got {type(depth).__name__}")
 
 
@@ -198,10 +198,10 @@ class Filter:
         return None if self._learner is None else self._learner.height
 
     def update(self, positions, confidence=None, t_s: Optional[float] = None,
-               depth: Optional[_core.DepthFrame] = None) -> Optional[Pose]:
+               depth: Optional[_core.DepthImage] = None) -> Optional[Pose]:
         """Filters one frame: ``positions`` (J, 3) m, ``confidence`` (J,) in [0, 1] or None for
         all tracked, ``t_s`` seconds or None for the default clock. ``depth``: the
-        ``kinfilter.DepthFrame`` (millimetres, with the camera's ``DepthIntrinsics``) that came
+        ``kinfilter.DepthImage`` (millimetres, with the camera's ``DepthIntrinsics``) that came
         with the frame, in the camera frame of ``positions``, for the depth check (a joint in
         front of the surface the camera saw is moved back along its ray, ``JointFlag.depth_repaired``),
         or None. The learner sees the frame first, so the model solves it with lengths that

@@ -257,7 +257,7 @@ def _open_source(closing: contextlib.ExitStack, uri: str, video, camera, queue_c
         # The skeletons are in Kinect v2's camera space (x negated from OpenNI2's world): the
         # depth check reads the map mirrored to match (kinfilter.camera_space).
         return _Source(session, session._core.read, skeletons,
-                       lambda frame: camera_space.depth_frame(session.depth_frame(frame)))
+                       lambda frame: camera_space.depth_image(session.depth_image(frame)))
     from kinfilter import video_capture
 
     session = closing.enter_context(video_capture.open_video(video, queue_capacity=queue_capacity) if camera is None

@@ -193,7 +193,7 @@ class MediaPipeSkeletonSource:
 
     depth_to_world: the session's converter (``Session.depth_to_world``): a depth pixel and a
     depth in metres to OpenNI2's camera-frame metres (the skeleton has its x negated, and the
-    depth check needs ``camera_space.depth_frame`` to match); None where there is no depth (a
+    depth check needs ``camera_space.depth_image`` to match); None where there is no depth (a
     video, a webcam): the skeleton is then MediaPipe's world landmarks (``world_skeleton``) and a
     frame needs only ``color``. lift: how depths are read (LiftConfig).
     min_detection_confidence, min_tracking_confidence: MediaPipe Pose's own, in [0, 1].

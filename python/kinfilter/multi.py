@@ -69,10 +69,10 @@ class MultiFilter:
         return self._filters[body_id]
 
     def update(self, bodies: Sequence[tuple], t_s: float,
-               depth: Optional[_core.DepthFrame] = None) -> Dict[int, List[Pose]]:
+               depth: Optional[_core.DepthImage] = None) -> Dict[int, List[Pose]]:
         """Filters one tracker frame: ``bodies`` a sequence of ``(body_id, positions (J, 3) m,
         confidence (J,) in [0, 1] or None)`` tuples (or lists), ``t_s`` its time in seconds, after the previous
-        frame's; ``depth`` the ``kinfilter.DepthFrame`` that came with it, which every body's
+        frame's; ``depth`` the ``kinfilter.DepthImage`` that came with it, which every body's
         filter checks its observation against (``Filter.update``), or None. Returns
         ``{body_id: [Pose, ...]}``, oldest first, for the bodies whose filter
         released poses: this frame's one once the interpolation's delay has filled (each behind

@@ -272,7 +272,7 @@ TEST(Capture, ALiveFramesDepthMovesAJointInFrontOfItAlongOpenNI2sRay) {
   capture.start();
   const auto frame = capture.read(5.0);
   ASSERT_TRUE(frame.has_value());
-  const kinfilter::DepthFrame depth{
+  const kinfilter::DepthImage depth{
       k, Eigen::Map<const kinfilter::DepthMatrix>(frame->depth.depth.data(), frame->depth.height_px,
                                                   frame->depth.width_px)};
   depth.validate();

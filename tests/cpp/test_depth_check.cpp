@@ -86,7 +86,7 @@ Scene make_scene(const SelfCollision& shapes) {
 }
 
 // The last pose of a stream of identical frames.
-Pose last_pose(PoseFilter& f, const PositionsMatrix& frame, const DepthFrame* depth) {
+Pose last_pose(PoseFilter& f, const PositionsMatrix& frame, const DepthImage* depth) {
   const Eigen::VectorXd confidence = Eigen::VectorXd::Ones(frame.rows());
   Pose last;
   for (int i = 0; i < kFrames; ++i) {
@@ -135,7 +135,7 @@ TEST(DepthIntrinsics, FromFieldOfViewIsOpenNI2sPinholeAndItsInverse) {
 TEST(DepthCheck, SurfaceDepthIsTheNearestValidSampleAndNeedsHalfThePatch) {
   DepthMatrix d = DepthMatrix::Constant(24, 32, 2000);
   d(12, 16) = 1500;  // the patch's centre sample
-  const DepthFrame frame{DepthIntrinsics::from_field_of_view(32, 24, 1.0, 0.75), d};
+  const DepthImage frame{DepthIntrinsics::from_field_of_view(32, 24, 1.0, 0.75), d};
   EXPECT_DOUBLE_EQ(*surface_depth_m(frame, 16.0, 12.0, 4.0), 1.5);
   // A corner pixel: only 9 of the 25 samples fall inside the image.
   EXPECT_FALSE(surface_depth_m(frame, 0.0, 0.0, 4.0));
@@ -147,7 +147,7 @@ TEST(DepthCheck, OnlyJointsWithARoleInFrontOfTheCameraAreChecked) {
   const SkeletonProfile& k = kinect();
   const SelfCollision shapes(k, BodyModel::from_height(1.7), CollisionConfig{});
   const DepthMatrix wall = DepthMatrix::Constant(240, 320, 4000);
-  const DepthFrame depth{camera(), wall};
+  const DepthImage depth{camera(), wall};
   PositionsMatrix p = standing(k);
   const int spine = k.joint_index("SpineMid"), hand_tip = k.joint_index("HandTipLeft");
   p.row(k.head) << 1.0, 0.0, 1e-300;  // a hair in front of the camera's plane: far outside the image
@@ -168,7 +168,7 @@ TEST(DepthCheck, AHandInFrontOfTheWallItsCameraSawGoesBackAndTheArmStaysValid) {
   const BodyModel model = standing_model();
   PoseFilter with_depth(kinect(), model, FilterConfig{});
   const Scene s = make_scene(with_depth.collision());
-  const DepthFrame depth{camera(), s.depth_mm};
+  const DepthImage depth{camera(), s.depth_mm};
   const int wrist = right_wrist();
 
   const Pose repaired = last_pose(with_depth, s.tracked, &depth);
@@ -218,7 +218,7 @@ TEST(DepthCheck, AnOccludedHandAHoleAndAPixelOutsideTheImageAreLeftAlone) {
 
   const struct {
     const char* name;
-    DepthFrame depth;
+    DepthImage depth;
   } cases[] = {{"occluded", {c, occluded}}, {"hole", {c, hole}}, {"outside the image", {shifted, wall_everywhere}}};
   for (const auto& test : cases) {
     PoseFilter f(kinect(), model, FilterConfig{});
@@ -235,7 +235,7 @@ TEST(DepthCheck, BadDepthInputIsRefusedNamingItAndChangesNothing) {
   PoseFilter f(kinect(), model, FilterConfig{});
   PoseFilter twin(kinect(), model, FilterConfig{});
   const Scene s = make_scene(f.collision());
-  const DepthFrame good{camera(), s.depth_mm};
+  const DepthImage good{camera(), s.depth_mm};
   const Eigen::VectorXd confidence = Eigen::VectorXd::Ones(s.tracked.rows());
 
   const DepthMatrix small = DepthMatrix::Constant(24, 32, 1000);
@@ -244,7 +244,7 @@ TEST(DepthCheck, BadDepthInputIsRefusedNamingItAndChangesNothing) {
   DepthIntrinsics nan_centre = camera();
   nan_centre.cy_px = std::nan("");
   const struct {
-    DepthFrame depth;
+    DepthImage depth;
     std::string message;
   } bad[] = {
       {{camera(), small},
@@ -278,10 +278,10 @@ TEST(DepthCheck, EveryBodyOfAMultiFilterIsCheckedAgainstTheFramesDepth) {
   MultiFilter multi(kinect(), model, FilterConfig{});
   PoseFilter alone(kinect(), model, FilterConfig{});
   const Scene s = make_scene(alone.collision());
-  const DepthFrame depth{camera(), s.depth_mm};
+  const DepthImage depth{camera(), s.depth_mm};
   const Eigen::VectorXd confidence = Eigen::VectorXd::Ones(s.tracked.rows());
   const DepthMatrix small = DepthMatrix::Constant(24, 32, 1000);
-  const DepthFrame bad{camera(), small};
+  const DepthImage bad{camera(), small};
   const std::vector<BodyFrame> bodies = {{3, s.tracked, confidence}};
   EXPECT_THROW(multi.update(bodies, 0.0, &bad), std::invalid_argument);
   EXPECT_TRUE(multi.ids().empty());  // refused before any body was made

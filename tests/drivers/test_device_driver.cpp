@@ -3,7 +3,8 @@
 // camera attached.
 //
 // URIs: kinfilter-test://<name>[?frames=N][&color=0|1][&fps=F][&base_mm=B][&skip_every=K]
-//                             [&color_file=IMAGE.ppm&depth_file=DEPTH.pgm][&registration=0|1].
+//                             [&color_file=IMAGE.ppm&depth_file=DEPTH.pgm][&registration=0|1]
+//                             [&mirror=0|1|2].
 // Enumerated: kinfilter-test://camera (endless, with colour, 30 fps). `frames=N` stops each
 // stream after N frames; `skip_every=K` never delivers the frames whose index is a multiple of K
 // (as OpenNI2 loses a frame that the next one replaced before it was read).
@@ -13,7 +14,8 @@
 //   timestamp = n * floor(1e6 / fps) microseconds
 // Horizontal FOV 1.0 rad, vertical 0.75 rad. Modes: 32x24 (default) and 64x48. A device with
 // colour supports depth-to-colour registration (its frames are the same either way) unless
-// `registration=0`.
+// `registration=0`. `mirror=1`: the streams start mirroring their images and stop when asked;
+// `mirror=2`: they mirror and refuse to stop (the images themselves are the same either way).
 // With `color_file` and `depth_file` the device serves a scene instead: every frame's colour is
 // that binary PPM (P6, 8 bits) and its depth that binary PGM (P5, 16 bits, millimetres), the
 // depth registered to the colour (same size, pixel for pixel), in one mode of the files' size.
@@ -51,6 +53,7 @@ struct Settings {
   int base_mm = 500;
   int skip_every = 0;  // 0: none skipped
   bool registration = true;
+  int mirror = 0;  // 0: never mirrors; 1: mirrors until told not to; 2: always mirrors
   std::string color_file;
   std::string depth_file;
 };
@@ -117,6 +120,7 @@ Settings parse(const std::string& uri) {
     if (key == "base_mm") s.base_mm = value;
     if (key == "skip_every" && value > 0) s.skip_every = value;
     if (key == "registration") s.registration = value != 0;
+    if (key == "mirror") s.mirror = value;
   }
   return s;
 }
@@ -124,7 +128,7 @@ Settings parse(const std::string& uri) {
 class TestStream : public oni::driver::StreamBase {
  public:
   TestStream(OniSensorType sensor, const Settings& settings, const Scene* scene)
-      : sensor_(sensor), settings_(settings), scene_(scene) {
+      : sensor_(sensor), settings_(settings), scene_(scene), mirroring_(settings.mirror != 0) {
     mode_.pixelFormat = sensor == ONI_SENSOR_DEPTH ? ONI_PIXEL_FORMAT_DEPTH_1_MM : ONI_PIXEL_FORMAT_RGB888;
     mode_.resolutionX = scene ? scene->width : 32;
     mode_.resolutionY = scene ? scene->height : 24;
@@ -177,7 +181,7 @@ class TestStream : public oni::driver::StreamBase {
         return put(c, data, size);
       }
       case ONI_STREAM_PROPERTY_STRIDE: return put<int>(mode_.resolutionX * bytes_per_pixel(), data, size);
-      case ONI_STREAM_PROPERTY_MIRRORING: return put<OniBool>(FALSE, data, size);
+      case ONI_STREAM_PROPERTY_MIRRORING: return put<OniBool>(mirroring_ ? TRUE : FALSE, data, size);
       case ONI_STREAM_PROPERTY_HORIZONTAL_FOV: return put(kHorizontalFovRad, data, size);
       case ONI_STREAM_PROPERTY_VERTICAL_FOV: return put(kVerticalFovRad, data, size);
       case ONI_STREAM_PROPERTY_MAX_VALUE:
@@ -203,7 +207,12 @@ class TestStream : public oni::driver::StreamBase {
     if (id == ONI_STREAM_PROPERTY_CROPPING && size == sizeof(OniCropping)) {
       return static_cast<const OniCropping*>(data)->enabled ? ONI_STATUS_NOT_SUPPORTED : ONI_STATUS_OK;
     }
-    if (id == ONI_STREAM_PROPERTY_MIRRORING) return ONI_STATUS_OK;
+    if (id == ONI_STREAM_PROPERTY_MIRRORING && size == sizeof(OniBool)) {
+      const bool wanted = *static_cast<const OniBool*>(data) != FALSE;
+      if (settings_.mirror == 2 && !wanted) return ONI_STATUS_NOT_SUPPORTED;
+      mirroring_ = wanted;
+      return ONI_STATUS_OK;
+    }
     return ONI_STATUS_NOT_SUPPORTED;
   }
 
@@ -267,6 +276,7 @@ class TestStream : public oni::driver::StreamBase {
   Settings settings_;
   const Scene* scene_;  // the device's; null: the frames of known values
   OniVideoMode mode_{};
+  bool mirroring_;
   std::thread worker_;
   std::mutex mutex_;
   std::condition_variable wake_;

@@ -160,6 +160,23 @@ def test_a_supported_depth_mode_can_be_chosen_and_others_are_refused(run_capture
     assert r["refused"] == f"the depth stream of {CAMERA} has no 640x480 mode; it has 32x24, 64x48"
 
 
+def test_a_mirroring_device_is_turned_to_plain_images_or_refused(run_capture):
+    # A mirrored image would give the filter a mirror-image body; the driver's mirror=1 streams
+    # stop mirroring when asked, its mirror=2 streams will not.
+    r = run_capture("""
+        with capture.open(CAMERA + "?mirror=1&frames=3") as s:
+            result["read"] = [s.read(5.0).index for _ in range(3)]
+        try:
+            capture.open(CAMERA + "?mirror=2&color=0")
+        except capture.CaptureError as e:
+            result["refused"] = str(e)
+    """, CAMERA=CAMERA)
+    assert r["read"] == [1, 2, 3]
+    assert r["refused"] == (f"the depth stream of {CAMERA}?mirror=2&color=0 mirrors its images and will not "
+                            "stop: a mirrored image gives a mirror-image body, which the filter's model would fit "
+                            "wrongly; record or capture with mirroring off")
+
+
 def test_world_coordinates_of_known_pixels_match_openni2s_converter(run_capture):
     pixels = [(0, 0), (16, 12), (31, 23), (5, 20)]
     r = run_capture("""
@@ -181,13 +198,13 @@ def test_world_coordinates_of_known_pixels_match_openni2s_converter(run_capture)
         assert back == pytest.approx([u, v, 1.5], abs=1e-4)  # float32 round trip, 1e-4 px
 
 
-def test_depth_frames_for_the_filter_carry_openni2s_own_camera_model(run_capture):
+def test_depth_images_for_the_filter_carry_openni2s_own_camera_model(run_capture):
     pixels = [(0, 0), (16, 12), (31, 23), (5.5, 20.25)]
     r = run_capture("""
         with capture.open(CAMERA, color=False) as s:
             k = s.depth_intrinsics
             frame = s.read(5.0)
-            depth = s.depth_frame(frame)
+            depth = s.depth_image(frame)
             result["openni2"] = [list(s.depth_to_world(u, v, 1.5)) for u, v in PIXELS]
             result["openni2_back"] = [list(s.world_to_depth(s.depth_to_world(u, v, 1.5))) for u, v in PIXELS]
         result["ours"] = [list(k.depth_to_world(u, v, 1.5)) for u, v in PIXELS]
@@ -205,7 +222,7 @@ def test_depth_frames_for_the_filter_carry_openni2s_own_camera_model(run_capture
     # OpenNI2 converts in float32 millimetres: 1e-6 m at 1.5 m, 1e-4 px.
     np.testing.assert_allclose(r["ours"], r["openni2"], atol=1e-6)
     np.testing.assert_allclose(r["ours_back"], r["openni2_back"], atol=1e-4)
-    assert r["same_pixels"] and r["kind"] == "DepthFrame"
+    assert r["same_pixels"] and r["kind"] == "DepthImage"
     assert r["colour"] == "depth_intrinsics: expected a depth stream, got the color stream"
 
 

@@ -1,4 +1,4 @@
-"""The depth check from Python: ``Filter.update(..., depth=kinfilter.DepthFrame(...))``, the
+"""The depth check from Python: ``Filter.update(..., depth=kinfilter.DepthImage(...))``, the
 ``depth_repaired`` flag, and the errors naming the argument. The geometry is the C++ tests'
 (tests/cpp/test_depth_check.cpp): the standing pose, its right wrist touching a wall that the
 camera sees, and the tracker's wrist 20 cm nearer along the same ray."""
@@ -61,7 +61,7 @@ def fixed(pose):
 
 def test_a_hand_in_front_of_the_wall_the_camera_saw_goes_back_flagged_with_the_arm_valid():
     truth, tracked, depth, wall_m = scene()
-    positions, flags = last_pose(fixed(truth), tracked, kinfilter.DepthFrame(depth, CAMERA))
+    positions, flags = last_pose(fixed(truth), tracked, kinfilter.DepthImage(depth, CAMERA))
     assert positions[WRIST, 2] == pytest.approx(wall_m - wrist_radius_m(truth), abs=1e-3)
     assert flags[WRIST] & DEPTH_REPAIRED
     assert not (np.delete(flags, WRIST) & DEPTH_REPAIRED).any()
@@ -80,7 +80,7 @@ def test_an_occluded_hand_and_a_hole_are_left_alone(what):
     u, v, _ = (round(c) for c in CAMERA.world_to_depth(tracked[WRIST]))
     # Something 1.2 m from the camera in front of the hand, or no depth there.
     depth[v - 12:v + 13, u - 12:u + 13] = 1200 if what == "occluded" else 0
-    positions, flags = last_pose(fixed(truth), tracked, kinfilter.DepthFrame(depth, CAMERA))
+    positions, flags = last_pose(fixed(truth), tracked, kinfilter.DepthImage(depth, CAMERA))
     alone, alone_flags = last_pose(fixed(truth), tracked)
     np.testing.assert_array_equal(positions, alone)
     np.testing.assert_array_equal(flags, alone_flags)
@@ -89,19 +89,19 @@ def test_an_occluded_hand_and_a_hole_are_left_alone(what):
 def test_bad_depth_input_is_refused_naming_it_and_leaves_the_filter_as_it_was():
     truth, tracked, depth, _ = scene()
     with pytest.raises(ValueError, match=r"^depth_mm: expected dtype uint16 \(millimetres, 0 = no depth\), got float64$"):
-        kinfilter.DepthFrame(depth / 1000.0, CAMERA)
+        kinfilter.DepthImage(depth / 1000.0, CAMERA)
     with pytest.raises(ValueError, match=r"^depth_mm: expected shape \(240, 320\), got \(24, 32\)$"):
-        kinfilter.DepthFrame(depth[:24, :32], CAMERA)
+        kinfilter.DepthImage(depth[:24, :32], CAMERA)
     with pytest.raises(ValueError, match=r"^depth_mm: expected a \(height_px, width_px\) uint16 array"):
-        kinfilter.DepthFrame(None, CAMERA)
+        kinfilter.DepthImage(None, CAMERA)
     with pytest.raises(ValueError, match=r"^intrinsics\.fx_px = 0, expected pixels in \(0, 1e\+06\]$"):
         kinfilter.DepthIntrinsics(width_px=320, height_px=240, fx_px=0.0, fy_px=300.0, cx_px=160.0, cy_px=120.0)
     with pytest.raises(ValueError, match=r"^vertical_fov_rad = 4, expected a field of view in \(0, pi\) radians$"):
         kinfilter.DepthIntrinsics.from_field_of_view(320, 240, 1.0, 4.0)
-    good = kinfilter.DepthFrame(depth, CAMERA)
+    good = kinfilter.DepthImage(depth, CAMERA)
     f, twin = fixed(truth), fixed(truth)
     for i in range(FRAMES):
-        with pytest.raises(ValueError, match=r"^depth: expected a kinfilter\.DepthFrame .* got ndarray$"):
+        with pytest.raises(ValueError, match=r"^depth: expected a kinfilter\.DepthImage .* got ndarray$"):
             f.update(tracked, t_s=i / 30.0, depth=depth)
         got, expected = f.update(tracked, t_s=i / 30.0, depth=good), twin.update(tracked, t_s=i / 30.0, depth=good)
         assert (got is None) == (expected is None)
@@ -110,9 +110,9 @@ def test_bad_depth_input_is_refused_naming_it_and_leaves_the_filter_as_it_was():
             np.testing.assert_array_equal(got.flags, expected.flags)
 
 
-def test_a_depth_frame_keeps_the_callers_pixels_without_a_copy():
+def test_a_depth_image_keeps_the_callers_pixels_without_a_copy():
     _, _, depth, _ = scene()
-    frame = kinfilter.DepthFrame(depth, CAMERA)
+    frame = kinfilter.DepthImage(depth, CAMERA)
     assert np.shares_memory(frame.depth_mm, depth)
     assert frame.intrinsics.width_px == 320 and frame.intrinsics.fx_px == pytest.approx(160 / np.tan(0.5))
 
@@ -120,10 +120,10 @@ def test_a_depth_frame_keeps_the_callers_pixels_without_a_copy():
 def test_every_body_of_a_multi_filter_is_checked_and_bad_depth_changes_nothing():
     _, tracked, depth, wall_m = scene()
     multi = kinfilter.MultiFilter("kinect_v2", config={"height_m": 1.70})
-    with pytest.raises(ValueError, match=r"^depth: expected a kinfilter\.DepthFrame .* got ndarray$"):
+    with pytest.raises(ValueError, match=r"^depth: expected a kinfilter\.DepthImage .* got ndarray$"):
         multi.update([(3, tracked, None)], 0.0, depth=depth)
     assert len(multi) == 0  # refused before any body was made
-    good = kinfilter.DepthFrame(depth, CAMERA)
+    good = kinfilter.DepthImage(depth, CAMERA)
     poses = [multi.update([(3, tracked, None)], i / 30.0, depth=good) for i in range(FRAMES)]
     assert poses[-1][3][-1].flags[WRIST] & DEPTH_REPAIRED
     # Back by the wall (this body's learner, which reads the tracker's joints, still has its say).

@@ -269,3 +269,10 @@ def test_the_fields_renamed_with_their_units_keep_their_old_names_one_release(ke
         assert released.joint_angles is released.joint_angles_rad
     with pytest.warns(DeprecationWarning, match=r"Pose\.positions is deprecated"):
         assert released.positions is released.positions_m
+
+
+def test_the_depth_image_keeps_its_old_name_one_release():
+    with pytest.warns(DeprecationWarning, match=r"kinfilter\.DepthFrame is deprecated .*use kinfilter\.DepthImage"):
+        assert kinfilter.DepthFrame is kinfilter.DepthImage
+    with pytest.raises(AttributeError, match="no attribute 'DepthFrames'"):
+        kinfilter.DepthFrames

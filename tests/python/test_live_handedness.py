@@ -105,13 +105,13 @@ print(json.dumps(raw))
         check_faces_the_camera(poses, np.tile([0.0, 0.0, -1.0], (len(poses), 1)), what)
 
 
-def test_the_mirrored_depth_frame_reads_the_pixel_a_point_was_lifted_from():
+def test_the_mirrored_depth_image_reads_the_pixel_a_point_was_lifted_from():
     """A point lifted at pixel (u, v) of the camera's map and put in Kinect v2's camera space
     projects, through the depth check's mirrored frame, onto a pixel holding the same depth."""
     rng = np.random.default_rng(7)
     intrinsics = _core.DepthIntrinsics.from_field_of_view(64, 48, 1.0, 0.8)
     depth_mm = rng.integers(500, 4000, size=(48, 64)).astype(np.uint16)
-    mirrored = camera_space.depth_frame(_core.DepthFrame(depth_mm, intrinsics))
+    mirrored = camera_space.depth_image(_core.DepthImage(depth_mm, intrinsics))
     for u_px, v_px in rng.integers(0, [64, 48], size=(20, 2)):
         z_m = depth_mm[v_px, u_px] * 1e-3
         p_m = intrinsics.depth_to_world(float(u_px), float(v_px), z_m) * camera_space.FROM_OPENNI2_WORLD

@@ -99,7 +99,7 @@ _BAD_UPDATES = {
     "confidence of another shape": (st.integers(0, 30).filter(lambda n: n != 25), "confidence"),
     "a time not after the last": (st.floats(-1e3, 0.0), "t_s"),
     "a time not a number": (st.sampled_from([np.nan, np.inf, -np.inf, True, "0.5", 10**400]), "t_s"),
-    "depth not a DepthFrame": (st.sampled_from([np.zeros((4, 4), np.uint16), "depth", 0]), "depth"),
+    "depth not a DepthImage": (st.sampled_from([np.zeros((4, 4), np.uint16), "depth", 0]), "depth"),
 }
 
 

@@ -76,7 +76,7 @@ struct StreamInfo {
 /// The depth check's camera model (depth_check.hpp) of an opened depth stream: OpenNI2's own
 /// depth-to-world conversion, from the stream's resolution and fields of view, so that a
 /// session's depth frames can go to PoseFilter::update with their poses (a 1 mm map as it is:
-/// `DepthFrame{intrinsics, Eigen::Map<const DepthMatrix>(image.depth.data(), image.height_px,
+/// `DepthImage{intrinsics, Eigen::Map<const DepthMatrix>(image.depth.data(), image.height_px,
 /// image.width_px)}`). Throws CaptureError when `stream` is not a depth stream or reports no
 /// field of view.
 DepthIntrinsics depth_intrinsics(const StreamInfo& stream);

@@ -30,11 +30,11 @@
 
 namespace kinfilter {
 
-/// A depth camera's pinhole model, in the camera frame of OpenNI2's world coordinates: x to the
-/// image's right, y up, z forward along the optical axis, metres. A point (x, y, z) falls on
+/// A depth camera's pinhole model, in the camera's coordinates as OpenNI2's world has them: x to
+/// the image's right, y up, z forward along the optical axis, metres. A point (x, y, z) falls on
 /// pixel u = cx + fx x / z (column), v = cy - fy y / z (row, downward); pixel (i, j) is column
-/// u = i, row v = j. The pose given with a depth frame is in this frame (NiTE's joints are, and a
-/// skeleton lifted from the depth map through OpenNI2's converter is).
+/// u = i, row v = j. The pose given with a depth image is in these coordinates (NiTE's joints
+/// are, and a skeleton lifted from the depth map through OpenNI2's converter is).
 struct DepthIntrinsics {
   int width_px = 0;
   int height_px = 0;
@@ -75,10 +75,10 @@ struct DepthIntrinsics {
 /// DEPTH_1_MM counts), 0 = no depth.
 using DepthMatrix = Eigen::Matrix<std::uint16_t, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-/// The depth map that came with one pose frame, and its camera. `depth_mm` is a view of the
+/// The depth map that came with one frame's pose, and its camera. `depth_mm` is a view of the
 /// caller's pixels (no copy), read only during the update it is given to; it is the depth along
 /// the optical axis (z, as OpenNI2 gives it), not the distance along the ray.
-struct DepthFrame {
+struct DepthImage {
   DepthIntrinsics intrinsics;
   Eigen::Ref<const DepthMatrix> depth_mm;
 
@@ -86,6 +86,9 @@ struct DepthFrame {
   /// "depth.depth_mm: expected shape (480, 640) ...").
   void validate(const std::string& name = "depth") const;
 };
+
+/// The name of kinfilter 0.1, until 0.3.
+using DepthFrame [[deprecated("kinfilter 0.2 calls it DepthImage")]] = DepthImage;
 
 /// The surface depth the check compares a joint with is the nearest depth over its part's
 /// cross-section: a grid of kDepthSamplesPerSide x kDepthSamplesPerSide pixels spread over the
@@ -102,7 +105,7 @@ constexpr int kDepthMinValidSamples = 13;
 /// part's cross-section saw past it, so a joint the tracker put on the edge of its part (the
 /// background in half the patch), or a 2D error within the part's radius, moves nothing; depth
 /// noise nearer than the surface can only keep a joint from moving, never move one.
-std::optional<double> surface_depth_m(const DepthFrame& depth, double u_px, double v_px,
+std::optional<double> surface_depth_m(const DepthImage& depth, double u_px, double v_px,
                                       double half_size_px);
 
 /// The radius (metres) the check allows joint `joint` in front of the surface: the largest of the
@@ -115,9 +118,9 @@ std::optional<double> depth_check_radius_m(const SkeletonProfile& profile, const
 /// The check on one observation (J, 3), in place: each `usable` joint with a radius r whose pixel
 /// lies in the image, with z > 0 and a surface depth D there (surface_depth_m over its part's
 /// projected radius), is moved along its camera ray to z = D - r when z < D - r. Returns the
-/// joints it moved. `depth` must be valid (DepthFrame::validate).
+/// joints it moved. `depth` must be valid (DepthImage::validate).
 JointMask depth_check(const SkeletonProfile& profile, const SelfCollision& shapes,
-                      const DepthFrame& depth, PositionsMatrix& observed,
+                      const DepthImage& depth, PositionsMatrix& observed,
                       const JointMask& usable);
 
 }  // namespace kinfilter

@@ -126,7 +126,7 @@ class MultiFilter {
   /// restarted by this frame, the poses its old filter still held back (flushed). Throws
   /// std::invalid_argument naming the bad argument; nothing changes then.
   std::map<BodyId, std::vector<Pose>> update(const std::vector<BodyFrame>& bodies, double t_s,
-                                             const DepthFrame* depth = nullptr);
+                                             const DepthImage* depth = nullptr);
 
   /// Every live body's poses still held back by its filter's delay, by id; the stream then
   /// ends and every body is forgotten.

@@ -248,7 +248,7 @@ class PoseFilter {
   /// the filter's state is then unchanged.
   std::vector<Pose> update(const Eigen::Ref<const PositionsMatrix>& positions,
                            const Eigen::Ref<const ConfidenceVector>& confidence,
-                           std::optional<double> t_s = std::nullopt, const DepthFrame* depth = nullptr);
+                           std::optional<double> t_s = std::nullopt, const DepthImage* depth = nullptr);
   /// The learner of the performer's bones (Sec. 4, Algorithm 2) as update() runs it: called
   /// with a frame once update() has accepted it and before the frame is solved, so the model
   /// solves the frame with lengths that include it; returns the lengths to solve it with
@@ -260,14 +260,14 @@ class PoseFilter {
   /// one call a frame, the learner included.
   std::vector<Pose> update(const Eigen::Ref<const PositionsMatrix>& positions,
                            const Eigen::Ref<const ConfidenceVector>& confidence, std::optional<double> t_s,
-                           const DepthFrame* depth, const BoneLearner& learner);
+                           const DepthImage* depth, const BoneLearner& learner);
   /// As update(), with the confidence of every joint 1 and the default clock.
   std::vector<Pose> update(const Eigen::Ref<const PositionsMatrix>& positions);
   /// Throws what update() would for these arguments (std::invalid_argument naming the bad one)
   /// and does nothing else.
   void check_frame(const Eigen::Ref<const PositionsMatrix>& positions,
                    const Eigen::Ref<const ConfidenceVector>& confidence,
-                   std::optional<double> t_s = std::nullopt, const DepthFrame* depth = nullptr) const;
+                   std::optional<double> t_s = std::nullopt, const DepthImage* depth = nullptr) const;
   /// The poses still held back by the interpolation's delay; the stream then ends.
   std::vector<Pose> flush();
 

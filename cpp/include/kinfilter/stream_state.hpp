@@ -110,7 +110,7 @@ struct FrameWork {
   /// The frame: its time, the depth map that came with it (or null), and the keyframes before
   /// it (null at a stream's start) with the time since the last.
   double t_s = 0.0;
-  const DepthFrame* depth = nullptr;
+  const DepthImage* depth = nullptr;
   const Keyframe* previous = nullptr;
   const Keyframe* before = nullptr;
   double dt_s = 0.0;
