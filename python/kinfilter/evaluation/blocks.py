@@ -22,14 +22,14 @@ from kinfilter.formats.keraal_vicon import VICON_RATE_HZ
 MM_PER_CM = 10.0
 
 
-def _fmt(value, digits=1) -> str:
+def fmt(value, digits=1) -> str:
     return "–" if value is None or (isinstance(value, float) and math.isnan(value)) else f"{value:.{digits}f}"
 
 
 def _table1(streams: ErrorTable, joints: Sequence[str]) -> Table:
     present = [j for j in joints if any(j in t for t in streams.values())]
     header = ["stream"] + [f"{j} mean ± SD (mm)" for j in present]
-    rows = [[name] + [f"{_fmt(t[j].mean_cm * MM_PER_CM, 0)} ± {_fmt(t[j].sd_cm * MM_PER_CM, 0)}" if j in t else "–"
+    rows = [[name] + [f"{fmt(t[j].mean_cm * MM_PER_CM, 0)} ± {fmt(t[j].sd_cm * MM_PER_CM, 0)}" if j in t else "–"
                       for j in present]
             for name, t in streams.items()]
     return Table(header, rows)
@@ -42,7 +42,7 @@ def _goal_class(status: str) -> str:
 
 def _goal_table(goal_list: Sequence[Goal]) -> Table:
     return Table(["goal", "target", "measured", "status", "detail"],
-            [[g.goal, g.target, _fmt(g.measured, 2), g.status, g.detail] for g in goal_list],
+            [[g.goal, g.target, fmt(g.measured, 2), g.status, g.detail] for g in goal_list],
             [_goal_class(g.status) for g in goal_list])
 
 
@@ -51,9 +51,9 @@ def _peer_table(metrics: Experiment1Metrics) -> Table:
     for stream, table in metrics.streams.items():
         arm = [table[j].mean_cm for j in experiment1.ARM_JOINTS if j in table]
         bones = metrics.bone_lengths[stream]
-        rows.append([stream, _fmt(float(np.mean(arm)) * MM_PER_CM), _fmt(float(np.mean([bones[b].sd_mm for b in experiment1.ARM_BONES]))),
-                     _fmt(metrics.jitter_acceleration_error_m_s2[stream], 2), _fmt(metrics.lag_ms[stream], 0),
-                     _fmt(metrics.cost_us_per_frame[stream], 0)])
+        rows.append([stream, fmt(float(np.mean(arm)) * MM_PER_CM), fmt(float(np.mean([bones[b].sd_mm for b in experiment1.ARM_BONES]))),
+                     fmt(metrics.jitter_acceleration_error_m_s2[stream], 2), fmt(metrics.lag_ms[stream], 0),
+                     fmt(metrics.cost_us_per_frame[stream], 0)])
     return Table(["stream", "arm joints mean error (mm)", "arm bone-length SD (mm)",
                       "jitter: mean acceleration error (m/s²)", "added lag vs raw (ms)", "cost (µs/frame)"], rows)
 
@@ -101,19 +101,19 @@ def trial_blocks(metrics: TrialMetrics, figures: Dict[str, Path], title: str) ->
         Paragraph("The same errors with each joint's mean offset from the ground truth taken away (mean, mm): "
               "the part of the error that is not a constant displacement of the tracker's joint."),
         Table(["stream"] + [j for j in experiment1.ARM_JOINTS if j in e1.streams["raw"]],
-         [[s] + [_fmt(t[j] * MM_PER_CM, 0) for j in experiment1.ARM_JOINTS if j in t]
+         [[s] + [fmt(t[j] * MM_PER_CM, 0) for j in experiment1.ARM_JOINTS if j in t]
           for s, t in e1.offset_removed_mean_cm.items()]),
         Paragraph("Streams: " + "; ".join(f"{k}: {v}" for k, v in e1.descriptions.items()) + "."),
         Heading(2, "Alignment"),
         Table(["method", "RMS residual (mm)", "shift (ms)", "mean correlation"],
-         [[a.method, _fmt(a.residual_m * 1e3, 1), _fmt(a.shift_s * 1e3, 0), _fmt(a.correlation, 3)],
-          [a.other_method.method, _fmt(a.other_method.residual_m * 1e3, 1),
-           _fmt(a.other_method.shift_s * 1e3, 0), "–"]]),
+         [[a.method, fmt(a.residual_m * 1e3, 1), fmt(a.shift_s * 1e3, 0), fmt(a.correlation, 3)],
+          [a.other_method.method, fmt(a.other_method.residual_m * 1e3, 1),
+           fmt(a.other_method.shift_s * 1e3, 0), "–"]]),
         Paragraph("'fit' is the least-squares rigid fit over every joint and frame; 'paper' is Eq. (4)-(5) on the "
               "four most spread corresponding points. The tables use 'fit'."),
         Heading(2, "SCoRE joint centres"),
         Table(["joint", "RMS residual (mm)", "used"],
-         [[j, _fmt(r, 1), "no (fit failed)" if j in e1.score_rejected else "yes"]
+         [[j, fmt(r, 1), "no (fit failed)" if j in e1.score_rejected else "yes"]
           for j, r in e1.score_residuals_mm.items()]),
         Heading(2, "Bone lengths (Table 3 analogue)"),
         _bone_table(e1),
@@ -127,7 +127,7 @@ def trial_blocks(metrics: TrialMetrics, figures: Dict[str, Path], title: str) ->
               + "; ".join(f"{j} " + ", ".join(f"{n} {category.replace('_', ' ')}" for category, n in counts.items())
                           for j, counts in e2.truth_categories.items()) + "."),
         Table(["stream", "hands correct (%)", "elbows correct (%)"],
-         [[s, _fmt(v.hands.correct_percent), _fmt(None if v.elbows is None else v.elbows.correct_percent)]
+         [[s, fmt(v.hands.correct_percent), fmt(None if v.elbows is None else v.elbows.correct_percent)]
           for s, v in e2.streams.items()]),
         Figure(figures["fig7"].name, "Camera-joint distance (Fig. 7/8 analogue)."),
     ]
@@ -138,13 +138,13 @@ def trial_blocks(metrics: TrialMetrics, figures: Dict[str, Path], title: str) ->
 
 def _bone_table(metrics: Experiment1Metrics) -> Table:
     truth = metrics.bone_lengths["ground_truth"]
-    rows = [["ground truth (SCoRE)"] + [f"{_fmt(truth[b].mean_mm)} ± {_fmt(truth[b].sd_mm)}" if b in truth else "–"
+    rows = [["ground truth (SCoRE)"] + [f"{fmt(truth[b].mean_mm)} ± {fmt(truth[b].sd_mm)}" if b in truth else "–"
                                         for b in experiment1.ARM_BONES] + [""]]
     for stream, table in metrics.bone_lengths.items():
         if stream == "ground_truth":
             continue
         errors = metrics.limb_length_errors_mm[stream]
-        rows.append([stream] + [f"{_fmt(table[b].mean_mm)} ± {_fmt(table[b].sd_mm)}" for b in experiment1.ARM_BONES]
+        rows.append([stream] + [f"{fmt(table[b].mean_mm)} ± {fmt(table[b].sd_mm)}" for b in experiment1.ARM_BONES]
                     + [", ".join(f"{b} {e:+.0f}" for b, e in errors.items() if b in experiment1.ARM_BONES)])
     return Table(["stream"] + [f"{b} mean ± SD (mm)" for b in experiment1.ARM_BONES] + ["length error vs truth (mm)"], rows)
 
@@ -160,7 +160,7 @@ def _simulated_blocks(sim: SimulatedMetrics, heading: str) -> List[Block]:
     rows = []
     for stream, table in sim.experiment2.items():
         by_reference = (table.torso, table.torso_hidden_frames, table.head, table.head_hidden_frames)
-        rows.append([stream] + [_fmt(group.correct_percent) for shares in by_reference
+        rows.append([stream] + [fmt(group.correct_percent) for shares in by_reference
                                 for group in (shares.hands, shares.elbows)])
     blocks.append(Table(["stream (SIMULATED)", "torso: hands %", "torso: elbows %", "hidden frames, torso: hands %",
                              "hidden frames, torso: elbows %", "head: hands %", "head: elbows %",
@@ -181,7 +181,7 @@ def aggregate_blocks(metrics: AggregateMetrics) -> List[Block]:
               "trial; each trial has its own report in its subfolder."),
         Heading(2, "Goals of the defaults against the tracker"),
         Table(["goal", "target", "measured", "status"],
-         [[g.goal, g.target, _fmt(g.measured, 2), g.status] for g in metrics.stage_goals]),
+         [[g.goal, g.target, fmt(g.measured, 2), g.status] for g in metrics.stage_goals]),
         Heading(2, "Goals (pooled)"),
         _goal_table(metrics.goals),
         Heading(2, "Experiment 1, pooled (Table 1 analogue)"),
@@ -193,7 +193,7 @@ def aggregate_blocks(metrics: AggregateMetrics) -> List[Block]:
                    _table1(data.streams, experiment1.ARM_JOINTS), _goal_table(data.goals)]
     blocks += [Heading(2, "Experiment 2 (paired, torso reference), pooled"),
                Table(["stream", "hands correct (%)"],
-                [[s, _fmt(v.hands.correct_percent)] for s, v in metrics.experiment2.streams.items()])]
+                [[s, fmt(v.hands.correct_percent)] for s, v in metrics.experiment2.streams.items()])]
     if metrics.simulated_cmu is not None:
         blocks += _simulated_blocks(metrics.simulated_cmu, "SIMULATED tracker failures on the CMU walk")
         blocks.append(Figure(metrics.simulated_cmu.figure, "SIMULATED: camera distance of the far hand."))

@@ -8,7 +8,7 @@ import time
 from pathlib import Path
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
-from kinfilter.evaluation.blocks import _fmt  # the reports' one way to write a figure
+from kinfilter.evaluation.blocks import fmt  # the reports' one way to write a figure
 from kinfilter.evaluation.metrics import ARM_BONES, ARM_JOINTS
 from kinfilter.evaluation.render import Block, Heading, Paragraph, Table, write_report
 from kinfilter.evaluation.uiprmd import (Pair, PairMetrics, Summary, UiprmdMetrics, evaluate_pair, grouped, pairs,
@@ -72,8 +72,8 @@ def evaluate_folder(folder: Path, out_dir: Path, subjects: Optional[Sequence[str
 
 def _ratios_table(label: str, groups: Dict[str, Summary]) -> Table:
     header = [label, "pairs"] + [f"{j} ratio" for j in ARM_JOINTS] + ["arm ratio", "worst joint ratio", "jitter ratio"]
-    rows = [[name, s.pairs] + [_fmt(s.ratio[j], 2) for j in ARM_JOINTS]
-            + [_fmt(s.arm_ratio, 2), _fmt(s.worst_joint_ratio, 2), _fmt(s.jitter_ratio, 2)]
+    rows = [[name, s.pairs] + [fmt(s.ratio[j], 2) for j in ARM_JOINTS]
+            + [fmt(s.arm_ratio, 2), fmt(s.worst_joint_ratio, 2), fmt(s.jitter_ratio, 2)]
             for name, s in groups.items()]
     return Table(header, rows)
 
@@ -91,8 +91,8 @@ def blocks(metrics: UiprmdMetrics) -> List[Block]:
                   "(the mean second difference from frame to frame)."),
         Heading(2, "Per joint, all pairs"),
         Table(["joint", "raw mean error (mm)", "filtered mean error (mm)", "filtered / raw"],
-              [[j, _fmt(overall.raw_error_m[j] * _MM_PER_M), _fmt(overall.filtered_error_m[j] * _MM_PER_M),
-                _fmt(overall.ratio[j], 2)] for j in ARM_JOINTS]),
+              [[j, fmt(overall.raw_error_m[j] * _MM_PER_M), fmt(overall.filtered_error_m[j] * _MM_PER_M),
+                fmt(overall.ratio[j], 2)] for j in ARM_JOINTS]),
         Paragraph(f"All arm joints: {overall.arm_ratio:.2f} of raw; each pair's worst arm joint, averaged over the "
                   f"pairs: {overall.worst_joint_ratio:.2f}; jitter: {overall.jitter_ratio:.2f} of raw."),
         Heading(2, "Per subject"),
@@ -101,14 +101,14 @@ def blocks(metrics: UiprmdMetrics) -> List[Block]:
         _ratios_table("exercise", metrics.per_exercise),
         Heading(2, "Arm bones: learned by the filter and between the Vicon centres (mm, means over the pairs)"),
         Table(["subject"] + [f"{b} learned / Vicon" for b in ARM_BONES],
-              [[name] + [f"{_fmt(s.learned_bone_m[b] * _MM_PER_M, 0)} / {_fmt(s.truth_bone_m[b] * _MM_PER_M, 0)}"
+              [[name] + [f"{fmt(s.learned_bone_m[b] * _MM_PER_M, 0)} / {fmt(s.truth_bone_m[b] * _MM_PER_M, 0)}"
                          for b in ARM_BONES] for name, s in metrics.per_subject.items()]),
         Heading(2, "SCoRE residuals (mm)"),
         Paragraph("The RMS distance between the two segments' estimates of each centre, over the subject's pooled "
                   "Vicon frames; the shoulder's moves with the shoulder blade, which no marker of the upper arm "
                   "follows."),
         Table(["subject", "Vicon frames"] + list(next(iter(metrics.score_residuals_mm.values()))),
-              [[subject, metrics.score_frames[subject]] + [_fmt(r) for r in residuals.values()]
+              [[subject, metrics.score_frames[subject]] + [fmt(r) for r in residuals.values()]
                for subject, residuals in metrics.score_residuals_mm.items()]),
     ]
     if metrics.rejected:
