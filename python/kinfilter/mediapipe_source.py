@@ -98,6 +98,18 @@ def patch_depth(depth: np.ndarray, depth_unit_m: float, x_px: float, y_px: float
     return float(np.median(on_surface)), on_surface.size / size
 
 
+def _landmark_arrays(landmarks, name: str, columns: int, visibility) -> tuple:
+    """The 33 landmarks (33, ``columns``) and their visibility (33,) as float arrays; ValueError
+    naming ``name`` or ``visibility`` for another shape."""
+    landmarks = np.asarray(landmarks, dtype=np.float64)
+    visibility = np.asarray(visibility, dtype=np.float64)
+    if landmarks.shape != (LANDMARK_COUNT, columns):
+        raise ValueError(f"{name}: expected shape ({LANDMARK_COUNT}, {columns}), got {landmarks.shape}")
+    if visibility.shape != (LANDMARK_COUNT,):
+        raise ValueError(f"visibility: expected shape ({LANDMARK_COUNT},), got {visibility.shape}")
+    return landmarks, visibility
+
+
 def lift_landmarks(landmarks_px: np.ndarray, visibility: np.ndarray, depth: np.ndarray, depth_unit_m: float,
                    depth_to_world: DepthToWorld, config: LiftConfig = LiftConfig()) -> _core.Skeleton:
     """The ``blazepose`` skeleton of 33 landmarks at depth-map pixels ``landmarks_px`` (33, 2)
@@ -106,12 +118,7 @@ def lift_landmarks(landmarks_px: np.ndarray, visibility: np.ndarray, depth: np.n
     that converter's x negated (nan where the depth has none), confidence = visibility x the
     depth's validity; pelvis and neck the midpoints of the hips and shoulders, as confident as
     the less confident of the two."""
-    landmarks_px = np.asarray(landmarks_px, dtype=np.float64)
-    visibility = np.asarray(visibility, dtype=np.float64)
-    if landmarks_px.shape != (LANDMARK_COUNT, 2):
-        raise ValueError(f"landmarks_px: expected shape ({LANDMARK_COUNT}, 2), got {landmarks_px.shape}")
-    if visibility.shape != (LANDMARK_COUNT,):
-        raise ValueError(f"visibility: expected shape ({LANDMARK_COUNT},), got {visibility.shape}")
+    landmarks_px, visibility = _landmark_arrays(landmarks_px, "landmarks_px", 2, visibility)
     if depth.ndim != 2:
         raise ValueError(f"depth: expected an (H, W) depth map, got shape {depth.shape}")
     profile = _core.profile(PROFILE_NAME)
@@ -131,12 +138,7 @@ def world_skeleton(world_m: np.ndarray, visibility: np.ndarray) -> _core.Skeleto
     ``visibility`` (33,): positions (35, 3) turned 180 degrees about z (x left, y up, z away: the
     axes ``lift_landmarks`` gives, Kinect v2's camera space), confidence = visibility; pelvis and
     neck as there."""
-    world_m = np.asarray(world_m, dtype=np.float64)
-    visibility = np.asarray(visibility, dtype=np.float64)
-    if world_m.shape != (LANDMARK_COUNT, 3):
-        raise ValueError(f"world_m: expected shape ({LANDMARK_COUNT}, 3), got {world_m.shape}")
-    if visibility.shape != (LANDMARK_COUNT,):
-        raise ValueError(f"visibility: expected shape ({LANDMARK_COUNT},), got {visibility.shape}")
+    world_m, visibility = _landmark_arrays(world_m, "world_m", 3, visibility)
     profile = _core.profile(PROFILE_NAME)
     positions = np.full((profile.joint_count, 3), np.nan)
     confidence = np.zeros(profile.joint_count)

@@ -141,9 +141,11 @@ def test_the_wheel_is_manylinux_and_carries_only_code_and_the_libraries_outside_
         info = next(n for n in names if n.endswith(".dist-info/WHEEL"))
         tags = [line.split(": ", 1)[1] for line in archive.read(info).decode().splitlines() if line.startswith("Tag: ")]
         assert tags and all(re.fullmatch(r"cp\d+-cp\d+-manylinux_2_\d+_x86_64", t) for t in tags), tags
-        # The package's code, stubs, py.typed, the module and its libraries, the metadata and
-        # licences: no recording (they are not shipped) and nothing of a build.
-        allowed = (r"kinfilter/.+\.pyi?", r"kinfilter/py\.typed", re.escape(STANDING_POSE), r"kinfilter/_core\.cpython-[^/]+\.so",
+        # The package's code, stubs, py.typed, the registry's hash lists of the recordings it
+        # downloads, the module and its libraries, the metadata and licences: no recording (they
+        # are not shipped) and nothing of a build.
+        allowed = (r"kinfilter/.+\.pyi?", r"kinfilter/py\.typed", r"kinfilter/[a-z_]+\.sha256", re.escape(STANDING_POSE),
+                   r"kinfilter/_core\.cpython-[^/]+\.so",
                    r"kinfilter\.libs/lib[^/]+\.so[.0-9]*",
                    r"kinfilter-[^/]+\.dist-info/(METADATA|WHEEL|RECORD|entry_points\.txt|licenses/.+|sboms/.+)")
         others = [n for n in names if not n.endswith("/") and not any(re.fullmatch(a, n) for a in allowed)]
