@@ -62,6 +62,7 @@ add_library(kinfilter_core STATIC
   cpp/src/place_limbs.cpp
   cpp/src/pose_output.cpp
   cpp/src/observation_trust.cpp
+  cpp/src/body_flip.cpp
   cpp/src/depth_check.cpp
   cpp/src/stand_in.cpp
   cpp/src/smoother.cpp

@@ -174,15 +174,11 @@ bool sides_swapped(const SkeletonProfile& profile, Limb left_limb, Limb right_li
   return exchanged + margin_m < kept;
 }
 
-void repair_side_swaps(const SkeletonProfile& profile, const TrustConfig& config,
+void repair_side_swaps(const SkeletonProfile& profile, const MirrorGroups& mirror, const TrustConfig& config,
                        const PositionsMatrix& previous, PositionsMatrix& observed,
                        Eigen::VectorXd& confidence, JointMask& usable, JointMask& swapped) {
   swapped.assign(profile.joint_count(), 0);
-  // Each left limb with its right: the arms, then the legs.
-  for (const Limb left : {Limb::arm_left, Limb::leg_left}) {
-    const Limb right = opposite(left);
-    if (!sides_swapped(profile, left, right, observed, usable, previous, config.swap_margin_m)) continue;
-    const std::vector<int> swap = side_swap(profile, left, right);
+  const auto exchange = [&](const std::vector<int>& swap) {
     const PositionsMatrix seen = observed;
     const Eigen::VectorXd seen_confidence = confidence;
     const JointMask seen_usable = usable;
@@ -193,6 +189,18 @@ void repair_side_swaps(const SkeletonProfile& profile, const TrustConfig& config
       usable[j] = seen_usable[swap[j]];
       swapped[j] = true;
     }
+  };
+  // The whole body (or the legs with their hips) first: the limb pairs' test below then reads
+  // the labels as repaired.
+  const Flipped flip = flipped(profile, mirror, config.flip_margin_share, previous, observed, usable);
+  if (flip.body) exchange(mirror.body);
+  if (flip.face) exchange(mirror.face);
+  if (flip.legs) exchange(mirror.legs);
+  // Each left limb with its right: the arms, then the legs.
+  for (const Limb left : {Limb::arm_left, Limb::leg_left}) {
+    const Limb right = opposite(left);
+    if (!sides_swapped(profile, left, right, observed, usable, previous, config.swap_margin_m)) continue;
+    exchange(side_swap(profile, left, right));
   }
 }
 

@@ -74,7 +74,7 @@ std::vector<Pose> PoseFilter::update(const Eigen::Ref<const PositionsMatrix>& po
   work_.depth = depth;
   work_.positions = positions;
   work_.confidence = confidence;
-  const FrameContext context{profile_, config_, model_, head_joints_, end_joints_};
+  const FrameContext context{profile_, config_, model_, head_joints_, end_joints_, mirror_};
   for (const Stage& stage : stages_) stage.run(context, state_, work_);
   state_.keyframes.push_back(std::move(work_.keyframe));
   ++state_.keyframe_count;

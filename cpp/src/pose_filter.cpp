@@ -102,6 +102,7 @@ PoseFilter::PoseFilter(const SkeletonProfile& profile, const BodyModel& model,
       unit_weights_(Eigen::VectorXd::Ones(profile.joint_count())),
       head_joints_(head_joints(profile)),
       end_joints_(profile.joint_count(), 0),
+      mirror_(mirror_groups(profile)),
       stages_(frame_stages(config)) {
   for (const auto& limb : profile_.limbs) end_joints_[limb.end] = 1;
   config_.validate();

@@ -26,10 +26,10 @@ void stage_observe(const FrameContext& c, StreamState& state, FrameWork& w) {
 }
 
 void stage_swap_repair(const FrameContext& c, StreamState&, FrameWork& w) {
-  // A left/right swap of the tracker's is undone before anything reads the observation; the
-  // first frame has no pose to tell a swap by.
+  // A left/right swap of the tracker's (the whole body's, the legs', a limb pair's) is undone
+  // before anything reads the observation; the first frame has no pose to tell a swap by.
   if (!w.previous) return;
-  repair_side_swaps(c.profile, c.config.trust, w.previous->positions, w.positions, w.confidence, w.usable, w.swapped);
+  repair_side_swaps(c.profile, c.mirror, c.config.trust, w.previous->positions, w.positions, w.confidence, w.usable, w.swapped);
   for (int j = 0; j < c.profile.joint_count(); ++j) {
     if (w.swapped[j]) w.keyframe.flags[j] |= flag_swap_repaired;
   }

@@ -31,6 +31,9 @@ struct TrustConfig {
   double max_speed_m_s = 8.0;
   double outside_limits_weight = 0.5;
   double swap_margin_m = 0.2;
+  /// Half the body's left-right spread: a turn passes it only past 131 degrees between two
+  /// frames (mirrored() in body_flip.cpp derives it).
+  double flip_margin_share = 0.5;
   /// The tracker's shoulder departs from its median distance to the neck by 0.4-1.5 cm in half
   /// of KERAAL's frames and by up to 18 cm where it fails (correlation with the shoulder's error
   /// 0.6-0.9); the clavicle does not stretch, and the scapula moves the shoulder centre by a few
@@ -66,6 +69,14 @@ struct TrustConfig {
                      "a limb pair whose observed middle and end joints fit the previous pose's "
                      "other side better by more than this sum of distances is swapped back",
                      Range{0.0, 10.0, "metres", true}),
+        config_field("flip_margin_share", &C::flip_margin_share,
+                     "the whole body (shoulders, hips, limbs), or the legs with their hips, is "
+                     "relabelled left <-> right when its observed joints fit the previous pose "
+                     "better mirrored, by a sum of distances over this share of that pose's own "
+                     "left-right spread (each joint's distance to its namesake, summed; metres), "
+                     "and the trunk's right axis reversed with it (1: never, by the triangle "
+                     "inequality)",
+                     Range{0.0, 1.0, "a share of the spread", true}),
         config_field("clavicle_length_scale_m", &C::clavicle_length_scale_m,
                      "a shoulder whose distance from the neck departs from the learned one by d "
                      "is weighted by w = 1 / (1 + (d / clavicle_length_scale_m)^2) and moved to "
@@ -132,11 +143,49 @@ bool sides_swapped(const SkeletonProfile& profile, Limb left_limb, Limb right_li
                    const PositionsMatrix& observed, const JointMask& usable,
                    const PositionsMatrix& previous, double margin_m);
 
-/// Undoes the tracker's left/right swaps (arms, legs) that `sides_swapped` finds against the
-/// previous valid pose, exchanging the observations' positions, confidences and usability in
-/// place. `swapped` becomes the joints whose observation was exchanged (the caller's storage, so
-/// that a frame allocates nothing).
-void repair_side_swaps(const SkeletonProfile& profile, const TrustConfig& config,
+/// The profile's mirror image by label: each joint whose name says left with its namesake that
+/// says right (ShoulderLeft and ShoulderRight, CLAVICLE_LEFT, EYE_LEFT, left_ear, ...), in the
+/// groups a tracker flips together. Each is a permutation as side_swap's (`permutation[j]` the
+/// joint whose observation j takes; j itself where j has no namesake or is not in the group):
+/// `body` every pair but the face's (the trunk with its limbs: clavicles, shoulders, hips and
+/// all below them), `legs` the pairs from the hips down, `face` the head's (head_joints()).
+struct MirrorGroups {
+  std::vector<int> body, legs, face;
+};
+MirrorGroups mirror_groups(const SkeletonProfile& profile);
+
+/// Summed over the pairs of one permutation whose joints are both usable in the observation and
+/// finite in `previous`: each observed joint's distance to the same joint of `previous`
+/// (`kept_m`), to its namesake there (`exchanged_m`), and the previous joint's to its namesake
+/// (`spread_m`: the body's size across, in that pose).
+struct MirrorFit {
+  double kept_m = 0.0;
+  double exchanged_m = 0.0;
+  double spread_m = 0.0;
+};
+MirrorFit mirror_fit(const std::vector<int>& mirror, const PositionsMatrix& observed, const JointMask& usable,
+                     const PositionsMatrix& previous);
+
+/// True when `fit` shows a flip: kept_m - exchanged_m > margin_share x spread_m.
+bool mirrored(const MirrorFit& fit, double margin_share);
+
+/// Which groups of `groups` the observation shows flipped against the previous valid pose: the
+/// whole body where its pairs are `mirrored` and the trunk's right axes (the hips' and the
+/// chest's) are reversed; else the legs where theirs are and the hips' axis is; the face with a
+/// flipped body where its own pairs fit better exchanged.
+struct Flipped {
+  bool body = false, legs = false, face = false;
+};
+Flipped flipped(const SkeletonProfile& profile, const MirrorGroups& groups, double margin_share,
+                const PositionsMatrix& previous, const PositionsMatrix& observed, const JointMask& usable);
+
+/// Undoes the tracker's left/right swaps against the previous valid pose: first a flip of the
+/// whole body or of the legs (`flipped`, TrustConfig::flip_margin_share), then each limb pair
+/// (arms, legs) that `sides_swapped` finds (TrustConfig::swap_margin_m), exchanging the
+/// observations' positions, confidences and usability in place. `mirror` is
+/// mirror_groups(profile), which the caller derives once. `swapped` becomes the joints whose
+/// observation was exchanged (the caller's storage, so that a frame allocates nothing).
+void repair_side_swaps(const SkeletonProfile& profile, const MirrorGroups& mirror, const TrustConfig& config,
                        const PositionsMatrix& previous, PositionsMatrix& observed,
                        Eigen::VectorXd& confidence, JointMask& usable, JointMask& swapped);
 

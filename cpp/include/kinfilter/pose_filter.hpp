@@ -355,6 +355,8 @@ class PoseFilter {
   // The joints the neck test moves with the head (head_joints), and the limbs' end joints.
   std::vector<int> head_joints_;
   JointMask end_joints_;
+  // The profile's left/right namesakes, by group (mirror_groups).
+  MirrorGroups mirror_;
   // The stages that solve a frame, in order (frame_stages, pipeline.cpp).
   std::vector<Stage> stages_;
   StreamState state_;

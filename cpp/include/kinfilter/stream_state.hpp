@@ -145,6 +145,8 @@ struct FrameContext {
   /// The joints the neck test moves with the head (head_joints()), and the limbs' end joints.
   const std::vector<int>& head_joints;
   const JointMask& end_joints;
+  /// The profile's left/right namesakes, in the groups the swap repair exchanges (mirror_groups()).
+  const MirrorGroups& mirror;
 };
 
 /// One stage: reads the context, the stream's state and what the stages before it left in the
