@@ -12,6 +12,7 @@ add_executable(kinfilter_tests
   test_skeleton.cpp
   test_height_estimate.cpp
   test_multi_filter.cpp
+  test_body_flip.cpp
 
   test_peers.cpp
   test_performer.cpp)
