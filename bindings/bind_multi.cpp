@@ -1,4 +1,5 @@
 #include <pybind11/pybind11.h>
+#include <pybind11/functional.h>
 #include <pybind11/stl.h>
 
 #include <map>
@@ -8,10 +9,12 @@
 
 #include "arrays.hpp"
 #include "bind_depth.hpp"
+#include "config.hpp"
 #include "kinfilter/multi_filter.hpp"
 
 namespace py = pybind11;
 using namespace kinfilter;
+using kinfilter_bindings::bind_config;
 using kinfilter_bindings::DoubleArray;
 using kinfilter_bindings::PyDepthImage;
 using kinfilter_bindings::require_shape;
@@ -79,28 +82,8 @@ std::vector<std::vector<BodyFrame>> recording_frames(const py::sequence& frames,
 }  // namespace
 
 void bind_multi(py::module_& m) {
-  const MultiFilterConfig defaults;
-  py::class_<MultiFilterConfig>(m, "MultiFilterConfig", "How bodies come and go in a MultiFilter.")
-      .def(py::init([](double retire_after_s, double restart_distance_m) {
-             MultiFilterConfig c;
-             c.retire_after_s = retire_after_s;
-             c.restart_distance_m = restart_distance_m;
-             c.validate();
-             return c;
-           }),
-           py::arg("retire_after_s") = defaults.retire_after_s,
-           py::arg("restart_distance_m") = defaults.restart_distance_m)
-      .def_readonly("retire_after_s", &MultiFilterConfig::retire_after_s,
-                    "A body unseen this long (s) is retired; its id starts afresh if it returns.")
-      .def_readonly("restart_distance_m", &MultiFilterConfig::restart_distance_m,
-                    "A body back after a frame or more unseen whose torso root moved farther than\n"
-                    "this (m) starts over.")
-      .def("__repr__", [](const MultiFilterConfig& c) {
-        std::ostringstream s;
-        s << "MultiFilterConfig(retire_after_s=" << c.retire_after_s
-          << ", restart_distance_m=" << c.restart_distance_m << ")";
-        return s.str();
-      });
+  bind_config<MultiFilterConfig>(m, "MultiFilterConfig",
+                                 "How bodies come, go and are taken over by a new id in a MultiFilter.");
 
   py::class_<BodyRoster>(m, "BodyRoster",
                          "Which bodies each frame starts, keeps and retires (MultiFilter's rules).")
@@ -110,28 +93,40 @@ void bind_multi(py::module_& m) {
           "observe",
           [](BodyRoster& r, const py::sequence& bodies, double t_s) {
             const BodyRoster::Changes changes = r.observe(body_frames(bodies, r.profile()), t_s);
-            return py::make_tuple(changes.retired, changes.started);
+            return py::make_tuple(changes.retired, changes.started, changes.performers);
           },
           py::arg("bodies"), py::arg("t_s"),
           "One tracker frame: bodies a sequence of (body_id, positions (J, 3), confidence (J,)\n"
           "or None), t_s seconds. Checks the whole frame first (ValueError naming the argument,\n"
-          "nothing changed). Returns (retired, started) id lists: drop the retired bodies'\n"
-          "filters, then make a fresh one for each started id.")
+          "nothing changed). Returns (retired, started, performers): drop the retired\n"
+          "performers' filters, then make a fresh one for each started one, then feed each body\n"
+          "to the filter of performers[b], the first id of the person it is (its own, or that of\n"
+          "the lost body it took over).")
+      .def("set_bone_lengths", &BodyRoster::set_bone_lengths, py::arg("performer"), py::arg("bone_lengths_m"),
+           "The (8,) lengths (m, bone_names() order) a live performer's filter has learned, which\n"
+           "a new id's observed ones must match to take it over. IndexError for an id\n"
+           "that is not live, ValueError for a length not finite and > 0.")
+      .def("tracker_id", &BodyRoster::tracker_id, py::arg("performer"),
+           "The tracker id a live performer has now.")
       .def(
           "spans",
-          [](const BodyRoster& r, const py::sequence& frames, std::vector<double> timestamps_s) {
+          [](const BodyRoster& r, const py::sequence& frames, std::vector<double> timestamps_s,
+             const BodyRoster::Learner& learn) {
             const auto recording = recording_frames(frames, r.profile());
             py::list out;
-            for (const BodySpan& span : r.spans(recording, timestamps_s)) {
+            for (const BodySpan& span : r.spans(recording, timestamps_s, learn)) {
               out.append(py::make_tuple(span.id, span.frames, span.slots));
             }
             return out;
           },
-          py::arg("frames"), py::arg("timestamps_s"),
+          py::arg("frames"), py::arg("timestamps_s"), py::arg("learn") = py::none(),
           "A whole recording, frames[k] the bodies of the frame at timestamps_s[k] (as observe\n"
-          "takes them), split as a fresh roster of these settings would: a list of (body_id,\n"
-          "frame indices, slots), one for each run of a body under one filter, in the order they\n"
-          "start. This roster is not changed. ValueError naming the bad argument.")
+          "takes them), split as a fresh roster of these settings would: a list of (performer,\n"
+          "frame indices, slots), one for each run of a performer under one filter, in the order\n"
+          "they start. learn(performer, started, k, slot) -> (8,) lengths: the performer's\n"
+          "learned lengths after that body's frame k, as its filter would have learned them\n"
+          "(None: nothing is taken over). This roster is not changed. ValueError naming the bad\n"
+          "argument.")
       .def_property_readonly("ids", &BodyRoster::ids, "The live ids, ascending.")
       .def("__len__", &BodyRoster::size)
       .def_property_readonly("config", &BodyRoster::config);

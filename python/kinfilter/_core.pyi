@@ -1466,23 +1466,60 @@ class SelfCollision:
         """
 class MultiFilterConfig:
     """
-    How bodies come and go in a MultiFilter.
+    How bodies come, go and are taken over by a new id in a MultiFilter.
     """
-    def __init__(self, retire_after_s: typing.SupportsFloat | typing.SupportsIndex = 5.0, restart_distance_m: typing.SupportsFloat | typing.SupportsIndex = 0.5) -> None:
-        ...
+    fields: typing.ClassVar[tuple] = (('retire_after_s', 'a body unseen this long is retired; its id starts afresh if it returns, seconds in (0, 3600]'), ('restart_distance_m', 'a body back after a frame or more unseen whose torso root moved farther than this starts over, metres in (0, 100]'), ('takeover_window_s', 'a new id may take over a body lost at most this long ago (and not yet retired), seconds in [0, 3600] (0: never)'), ('takeover_distance_m', "a new id's torso root must lie this close to where the lost body was heading, metres in (0, 100]"), ('takeover_bone_tolerance_m', "the RMS of the new id's observed bone lengths minus the lost body's learned ones must be at most this, metres in (0, 1]"))
+    def __init__(self, retire_after_s: typing.SupportsFloat | typing.SupportsIndex = 5.0, restart_distance_m: typing.SupportsFloat | typing.SupportsIndex = 0.5, takeover_window_s: typing.SupportsFloat | typing.SupportsIndex = 1.0, takeover_distance_m: typing.SupportsFloat | typing.SupportsIndex = 0.5, takeover_bone_tolerance_m: typing.SupportsFloat | typing.SupportsIndex = 0.045) -> None:
+        """
+        Keyword construction; every field defaults to the C++ default. ValueError
+        naming the field for a value out of its range.
+        """
     def __repr__(self) -> str:
         ...
+    def validate(self) -> None:
+        """
+        ValueError naming the field, its value and the allowed range (after setting fields).
+        """
     @property
     def restart_distance_m(self) -> float:
         """
-        A body back after a frame or more unseen whose torso root moved farther than
-        this (m) starts over.
+        a body back after a frame or more unseen whose torso root moved farther than this starts over, metres in (0, 100]
         """
+    @restart_distance_m.setter
+    def restart_distance_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
     @property
     def retire_after_s(self) -> float:
         """
-        A body unseen this long (s) is retired; its id starts afresh if it returns.
+        a body unseen this long is retired; its id starts afresh if it returns, seconds in (0, 3600]
         """
+    @retire_after_s.setter
+    def retire_after_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def takeover_bone_tolerance_m(self) -> float:
+        """
+        the RMS of the new id's observed bone lengths minus the lost body's learned ones must be at most this, metres in (0, 1]
+        """
+    @takeover_bone_tolerance_m.setter
+    def takeover_bone_tolerance_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def takeover_distance_m(self) -> float:
+        """
+        a new id's torso root must lie this close to where the lost body was heading, metres in (0, 100]
+        """
+    @takeover_distance_m.setter
+    def takeover_distance_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def takeover_window_s(self) -> float:
+        """
+        a new id may take over a body lost at most this long ago (and not yet retired), seconds in [0, 3600] (0: never)
+        """
+    @takeover_window_s.setter
+    def takeover_window_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class BodyRoster:
     """
     Which bodies each frame starts, keeps and retires (MultiFilter's rules).
@@ -1491,19 +1528,34 @@ class BodyRoster:
         ...
     def __len__(self) -> int:
         ...
-    def observe(self, bodies: collections.abc.Sequence, t_s: typing.SupportsFloat | typing.SupportsIndex) -> tuple[list[int], list[int]]:
+    def observe(self, bodies: collections.abc.Sequence, t_s: typing.SupportsFloat | typing.SupportsIndex) -> tuple[list[int], list[int], list[int]]:
         """
         One tracker frame: bodies a sequence of (body_id, positions (J, 3), confidence (J,)
         or None), t_s seconds. Checks the whole frame first (ValueError naming the argument,
-        nothing changed). Returns (retired, started) id lists: drop the retired bodies'
-        filters, then make a fresh one for each started id.
+        nothing changed). Returns (retired, started, performers): drop the retired
+        performers' filters, then make a fresh one for each started one, then feed each body
+        to the filter of performers[b], the first id of the person it is (its own, or that of
+        the lost body it took over).
         """
-    def spans(self, frames: collections.abc.Sequence, timestamps_s: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> list:
+    def set_bone_lengths(self, performer: typing.SupportsInt | typing.SupportsIndex, bone_lengths_m: typing.Annotated[collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], "FixedSize(8)"]) -> None:
+        """
+        The (8,) lengths (m, bone_names() order) a live performer's filter has learned, which
+        a new id's observed ones must match to take it over. IndexError for an id
+        that is not live, ValueError for a length not finite and > 0.
+        """
+    def spans(self, frames: collections.abc.Sequence, timestamps_s: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], learn: collections.abc.Callable[[int, bool, int, int], typing.Annotated[collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], "FixedSize(8)"]] = None) -> list:
         """
         A whole recording, frames[k] the bodies of the frame at timestamps_s[k] (as observe
-        takes them), split as a fresh roster of these settings would: a list of (body_id,
-        frame indices, slots), one for each run of a body under one filter, in the order they
-        start. This roster is not changed. ValueError naming the bad argument.
+        takes them), split as a fresh roster of these settings would: a list of (performer,
+        frame indices, slots), one for each run of a performer under one filter, in the order
+        they start. learn(performer, started, k, slot) -> (8,) lengths: the performer's
+        learned lengths after that body's frame k, as its filter would have learned them
+        (None: nothing is taken over). This roster is not changed. ValueError naming the bad
+        argument.
+        """
+    def tracker_id(self, performer: typing.SupportsInt | typing.SupportsIndex) -> int:
+        """
+        The tracker id a live performer has now.
         """
     @property
     def config(self) -> MultiFilterConfig:

@@ -30,12 +30,15 @@ class Pose:
     joint_angles_rad: (A,) radians, named by ``Filter.joint_angle_names``.
     flags: (J,) ``kinfilter.JointFlag`` bits saying what happened to each joint.
     t_s: the pose's time in seconds (the input frame's, behind the newest by the spline delay).
+    tracker_id: the id the tracker gave the body in that frame (``MultiFilter``, which keys its
+    output by the performer's first id), or None (a ``Filter`` is given no ids).
     """
 
     positions_m: np.ndarray
     joint_angles_rad: np.ndarray
     flags: np.ndarray
     t_s: float
+    tracker_id: Optional[int] = None
 
     positions = renamed("positions", "positions_m")
     joint_angles = renamed("joint_angles", "joint_angles_rad")
@@ -51,7 +54,8 @@ class Trajectory:
 
     From ``filter_sequence`` also: ``bone_lengths_m`` (T_in, 8) m, the model's length of each bone
     (``Filter.bone_names``) at each *input* frame, and ``learning``, the learner's pass (None
-    with ``learn=False``). ``flush`` leaves both None."""
+    with ``learn=False``). ``flush`` leaves both None. ``tracker_ids`` (T,): each pose's
+    ``Pose.tracker_id`` (``MultiFilter``), else None."""
 
     positions_m: np.ndarray
     joint_angles_rad: np.ndarray
@@ -59,6 +63,7 @@ class Trajectory:
     timestamps_s: np.ndarray
     bone_lengths_m: Optional[np.ndarray] = None
     learning: Optional[LearnedSequence] = None
+    tracker_ids: Optional[np.ndarray] = None
 
     positions = renamed("positions", "positions_m")
     joint_angles = renamed("joint_angles", "joint_angles_rad")

@@ -10,7 +10,7 @@ import pytest
 
 import kinfilter
 
-from conftest import keraal_kinect_path
+from conftest import keraal_kinect_path, recording_path
 
 PERIOD_S = 1 / 30
 
@@ -145,7 +145,9 @@ def test_filters_of_ids_that_come_and_go_do_not_pile_up_over_1e5_frames(people):
         return sum(isinstance(o, kinfilter.Filter) for o in gc.get_objects())
 
     before = filters_alive()
-    multi = kinfilter.MultiFilter("kinect_v2", {"learn_frames": 3}, retire_after_s=0.5)
+    # Every id is another person here: the same recording under each would otherwise take over
+    # the last one's filter (takeover_window_s: 0, never).
+    multi = kinfilter.MultiFilter("kinect_v2", {"learn_frames": 3}, retire_after_s=0.5, takeover_window_s=0.0)
     most = 0
     for k in range(100_000):
         body_id = k // 30  # each id seen for 1 s, then never again
@@ -164,6 +166,99 @@ def test_filters_of_ids_that_come_and_go_do_not_pile_up_over_1e5_frames(people):
     # The Python heap after the last 333 ids is what it was before them: a retired Filter (its
     # learner's arrays, about 9 kB: 333 of them, 3 MB) is not kept. The margin is allocator noise.
     assert late - early < 100_000
+
+
+@pytest.fixture(scope="module")
+def two_sizes():
+    """Two recorded performers, 30 fps: KERAAL CTK's (Kinect v2, standing in place) and CMU
+    subject 131 walking (131_01 frames 480 on, every 4th of 120 fps), placed 1.5 m to the
+    first's side; and the CMU subject standing (its first frames), scaled to 0.8 about its
+    pelvis (a person 20 % smaller: 53-81 mm RMS off the KERAAL performer's learned bones)."""
+    a = kinfilter.read(keraal_kinect_path("CTK")).positions_m[:105]
+    cmu = kinfilter.read(recording_path("cmu_mocap/scaled_131_01.bvh")).positions_m
+    pelvis = kinfilter.Filter("kinect_v2").joint_names.index("SpineBase")
+    walker = cmu[480::4][:105]
+    walker = walker + (a[0, pelvis] - walker[50, pelvis] + np.array([1.5, 0.0, 0.0]))
+    small = cmu[:400:4]
+    small = (small - small[:1, pelvis:pelvis + 1]) * 0.8
+    return a, walker, small, pelvis
+
+
+def test_two_performers_whose_ids_change_and_swap_keep_their_first_ids_and_filters(two_sizes):
+    a, walker, _, _ = two_sizes
+    lost = range(60, 65)  # both unseen for 5 frames, 0.17 s, the walker walking on
+    frames = []
+    for k in range(len(a)):
+        if k < lost.start:
+            frames.append([(1, a[k], None), (2, walker[k], None)])
+        elif k >= lost.stop:  # new ids, in the other order: 11 is the walker, 12 the first
+            frames.append([(11, walker[k], None), (12, a[k], None)])
+        else:
+            frames.append([])
+    times = np.arange(len(a)) * PERIOD_S
+    multi = kinfilter.MultiFilter("kinect_v2")
+    got = {}
+    for k, bodies in enumerate(frames):
+        collect(got, multi.update(bodies, times[k]))
+    assert multi.ids == (1, 2)  # keyed by their first ids
+    seen = np.array([k not in lost for k in range(len(a))])
+    # The walker's bones are those its own filter learned over all its frames, both ids'.
+    own = kinfilter.Filter("kinect_v2")
+    for k in np.flatnonzero(seen):
+        own.update(walker[k], None, times[k])
+    assert multi.filter(2).bone_lengths_m == own.bone_lengths_m
+    held = multi.flush()
+    np.testing.assert_array_equal(held[1].tracker_ids, [12, 12])
+    collect(got, held)
+    assert sorted(got) == [1, 2]
+    assert_same(got[1], alone(a[seen], [None] * seen.sum(), times[seen]))
+    assert_same(got[2], alone(walker[seen], [None] * seen.sum(), times[seen]))
+    before = [k for k in np.flatnonzero(seen) if k < lost.start]
+    for key, (first, later) in ((1, (1, 12)), (2, (2, 11))):
+        ids = [p.tracker_id for p in got[key][:-2]]  # flush's poses came as a Trajectory
+        assert ids == [first] * len(before) + [later] * (len(ids) - len(before))
+    # The whole recording at once: the same performers, poses and tracker ids.
+    batch = kinfilter.MultiFilter("kinect_v2").filter_sequence(frames, times)
+    assert sorted(batch) == [1, 2]
+    for key, body in ((1, a), (2, walker)):
+        assert_same(poses_of(batch[key]), got[key])
+        np.testing.assert_array_equal(batch[key].tracker_ids[:len(before)], [key] * len(before))
+        np.testing.assert_array_equal(
+            batch[key].bone_lengths_m, kinfilter.Filter("kinect_v2").filter_sequence(body[seen], None, times[seen]).bone_lengths_m)
+    np.testing.assert_array_equal(batch[2].tracker_ids[len(before):], 11)
+
+
+@pytest.mark.parametrize("entering, tolerance_m, taken_over", [
+    ("same", 0.045, True),     # the first performer back under a new id: its filter goes on
+    ("smaller", 0.045, False),  # another, smaller person where the first was heading: a new one
+    ("smaller", 0.1, True),     # ... whom bones as loose as 10 cm RMS would have merged
+])
+def test_a_different_person_entering_where_one_left_is_not_merged(two_sizes, entering, tolerance_m, taken_over):
+    a, _, small, pelvis = two_sizes
+    # The first performer is seen for 2 s and lost for 3 frames; a new id enters with its root
+    # where the first's was: the first performer itself, or the smaller person placed there.
+    enters = {"same": a[63:], "smaller": small[:len(a) - 63] + a[62, pelvis]}[entering]
+    frames = [[(1, a[k], None)] for k in range(60)] + [[], [], []] + [[(5, p, None)] for p in enters]
+    times = np.arange(len(frames)) * PERIOD_S
+    multi = kinfilter.MultiFilter("kinect_v2", takeover_bone_tolerance_m=tolerance_m)
+    got = {}
+    for k, bodies in enumerate(frames):
+        collect(got, multi.update(bodies, times[k]))
+    assert multi.ids == ((1,) if taken_over else (1, 5))  # an untaken lost body waits out retire_after_s
+    collect(got, multi.flush())
+    entered = range(63, len(frames))
+    if taken_over:
+        assert sorted(got) == [1]
+        assert_same(got[1], alone(list(a[:60]) + list(enters), [None] * len(times[:60]) + [None] * len(entered),
+                                  np.concatenate([times[:60], times[entered.start:]])))
+    else:
+        assert sorted(got) == [1, 5]
+        assert_same(got[1], alone(a[:60], [None] * 60, times[:60]))
+        assert_same(got[5], alone(enters, [None] * len(entered), times[entered.start:]))
+    batch = kinfilter.MultiFilter("kinect_v2", takeover_bone_tolerance_m=tolerance_m).filter_sequence(frames, times)
+    assert sorted(batch) == sorted(got)
+    for key in got:
+        assert_same(poses_of(batch[key]), got[key])
 
 
 @pytest.mark.parametrize("bodies, message", [
