@@ -2,6 +2,7 @@
 // PoseFilter of their own gives on their own frames; ids retire, restart, and are checked.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <stdexcept>
@@ -352,8 +353,135 @@ TEST(MultiFilterConfig, RejectsOutOfRangeFieldsNamingThem) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("restart_distance_m = -1"), std::string::npos);
   }
+  c = {};
+  c.takeover_bone_tolerance_m = 0.0;
+  try {
+    c.validate();
+    ADD_FAILURE();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()), "multi_config.takeover_bone_tolerance_m = 0, expected metres in (0, 1]");
+  }
   FilterConfig rate;
   rate.output_rate_hz = 60.0;
   EXPECT_THROW(MultiFilter(profile("kinect_v2"), BodyModel::from_height(1.75), rate),
                std::invalid_argument);
+}
+
+namespace {
+
+// The KERAAL performer's lengths as a C++ embedder would fix them: each bone's median over the
+// CTK trial's frames (the tracker's per-frame length noise is 8-36 mm SD a bone there).
+BodyModel keraal_model(const std::vector<PositionsMatrix>& frames) {
+  const auto& kinect = profile("kinect_v2");
+  BoneLengths lengths{};
+  for (int bone = 0; bone < kBoneCount; ++bone) {
+    std::vector<double> samples;
+    for (const auto& f : frames) {
+      const double l = observed_bone_lengths(kinect, f, Eigen::VectorXd::Ones(f.rows()), 0.5)(0, bone);
+      if (!std::isnan(l)) samples.push_back(l);
+    }
+    std::nth_element(samples.begin(), samples.begin() + samples.size() / 2, samples.end());
+    lengths[bone] = samples[samples.size() / 2];
+  }
+  return BodyModel::from_lengths(lengths);
+}
+
+// `frames` scaled by `scale` about their first frame's pelvis, placed with it at `at`.
+std::vector<PositionsMatrix> resized(std::vector<PositionsMatrix> frames, double scale, const Vec3& at) {
+  const int pelvis = profile("kinect_v2").pelvis;
+  const Eigen::RowVector3d origin = frames.front().row(pelvis);
+  for (auto& f : frames) f = ((f.rowwise() - origin) * scale).rowwise() + at.transpose();
+  return frames;
+}
+
+}  // namespace
+
+// The C++ MultiFilter's bones are its model's: two people lost for 5 frames who come back under
+// new ids, in the other order, keep their filters and first ids; a person 20 % smaller entering
+// where one of them was heading starts one of its own.
+TEST(MultiFilter, ANewIdTakesOverALostBodyThatMatchesItsPlaceAndBonesAndNoOther) {
+  const auto a = recording("CTK", 0.0);
+  const auto b = recording("RTK", 1.5);
+  const BodyModel model = keraal_model(a);
+  const int pelvis = profile("kinect_v2").pelvis;
+  struct Case {
+    const char* name;
+    double scale;  // of the person under the new ids
+    bool taken_over;
+  };
+  for (const Case& c : {Case{"the same people", 1.0, true}, Case{"20 % smaller people", 0.8, false}}) {
+    SCOPED_TRACE(c.name);
+    const auto later_a = resized({a.begin() + 65, a.begin() + 120}, c.scale, a[64].row(pelvis).transpose());
+    const auto later_b = resized({b.begin() + 65, b.begin() + 120}, c.scale, b[64].row(pelvis).transpose());
+    MultiFilter f(profile("kinect_v2"), model, FilterConfig{}, MultiFilterConfig{});
+    std::map<BodyId, std::vector<Pose>> got;
+    std::vector<std::vector<BodyFrame>> stream;
+    std::vector<PositionsMatrix> own_a, own_a_later;
+    std::vector<double> times, times_later;
+    for (std::size_t k = 0; k < 120; ++k) {
+      const double t = k * kPeriod_s;
+      std::vector<BodyFrame> bodies;
+      if (k < 60) {
+        bodies = {body(1, a[k]), body(2, b[k])};
+        own_a.push_back(a[k]);
+        times.push_back(t);
+      } else if (k >= 65) {  // 11 is the second person now, 12 the first
+        bodies = {body(11, later_b[k - 65]), body(12, later_a[k - 65])};
+        (c.taken_over ? own_a : own_a_later).push_back(later_a[k - 65]);
+        (c.taken_over ? times : times_later).push_back(t);
+      }
+      collect(got, f.update(bodies, t));
+      stream.push_back(std::move(bodies));
+    }
+    EXPECT_EQ(f.ids(), (c.taken_over ? std::vector<BodyId>{1, 2} : std::vector<BodyId>{1, 2, 11, 12}));
+    collect(got, f.flush());
+    EXPECT_EQ(got.size(), c.taken_over ? 2u : 4u);
+    const auto alone_with_model = [&](const std::vector<PositionsMatrix>& frames, const std::vector<double>& t) {
+      PoseFilter own(profile("kinect_v2"), model, FilterConfig{});
+      std::vector<Pose> out;
+      for (std::size_t k = 0; k < frames.size(); ++k) {
+        for (Pose& p : own.update(frames[k], Eigen::VectorXd::Ones(frames[k].rows()), t[k])) out.push_back(p);
+      }
+      for (Pose& p : own.flush()) out.push_back(p);
+      return out;
+    };
+    expect_same(got[1], alone_with_model(own_a, times));
+    if (!c.taken_over) expect_same(got[12], alone_with_model(own_a_later, times_later));
+    // The whole recording at once: the same performers and poses.
+    std::vector<double> all_times;
+    for (std::size_t k = 0; k < stream.size(); ++k) all_times.push_back(k * kPeriod_s);
+    const auto batch = f.filter_sequence(stream, all_times);
+    ASSERT_EQ(batch.size(), got.size());
+    for (const auto& [id, poses] : got) expect_same(poses_of(batch.at(id)), poses);
+  }
+}
+
+// The roster on its own: a new id takes a lost performer only when it is the best match of
+// both, and a lost performer with no lengths set is not taken over.
+TEST(BodyRoster, ANewIdTakesTheLostPerformerOnlyWithLengthsSetAndAsTheBestMatch) {
+  const auto a = recording("CTK", 0.0);
+  const BodyModel model = keraal_model(a);
+  BodyRoster roster(profile("kinect_v2"), MultiFilterConfig{}, 0.5);
+  roster.observe({body(1, a[0])}, 0.0);
+  roster.observe({}, kPeriod_s);
+  // No lengths set: not taken over.
+  BodyRoster::Changes changes = roster.observe({body(2, a[2])}, 2 * kPeriod_s);
+  EXPECT_EQ(changes.performers, std::vector<BodyId>{2});
+  EXPECT_TRUE(changes.taken_over.empty());
+  roster.set_bone_lengths(1, model.bone_lengths_m);
+  roster.observe({body(2, a[3])}, 3 * kPeriod_s);
+  roster.observe({}, 4 * kPeriod_s);
+  // Two new ids, both the same person 2 cm apart: the nearer takes over performer 1 (2 was
+  // seen without its lengths and stays lost), the other starts afresh.
+  PositionsMatrix near = a[5], farther = a[5];
+  farther.col(0).array() += 0.02;
+  changes = roster.observe({body(4, farther), body(3, near)}, 5 * kPeriod_s);
+  EXPECT_EQ(changes.performers, (std::vector<BodyId>{4, 1}));
+  ASSERT_EQ(changes.taken_over.size(), 1u);
+  EXPECT_EQ(changes.taken_over[0], (std::pair<BodyId, BodyId>{3, 1}));
+  EXPECT_EQ(roster.tracker_id(1), 3u);
+  EXPECT_THROW(roster.set_bone_lengths(9, model.bone_lengths_m), std::out_of_range);
+  BoneLengths bad = model.bone_lengths_m;
+  bad[2] = std::nan("");
+  EXPECT_THROW(roster.set_bone_lengths(1, bad), std::invalid_argument);
 }
