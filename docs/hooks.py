@@ -78,7 +78,25 @@ def configuration_table() -> str:
             out.append(f"| `{field.name}` | {field.metadata['unit']} | {default} | {_cell(allowed) or '—'} | "
                        f"{_cell(meaning)} |")
         out.append("")
-    return "\n".join(out)
+    return "\n".join(out + multi_filter_table())
+
+
+def multi_filter_table() -> list:
+    """The rows of kinfilter.MultiFilter's keyword arguments, from the C++
+    MultiFilterConfig::fields() (cpp/include/kinfilter/multi_filter.hpp): not Config knobs, one
+    setting of the whole stream each."""
+    from kinfilter import _core
+    from kinfilter.config import _UNITS
+
+    defaults = _core.MultiFilterConfig()
+    out = ["### `kinfilter.MultiFilter(...)` keyword arguments (C++ `MultiFilterConfig`)", "",
+           "| knob | unit | default | range | meaning |", "|---|---|---|---|---|"]
+    for name, doc in _core.MultiFilterConfig.fields:
+        meaning, allowed = split_range(doc)
+        unit = next((u for suffix, u in _UNITS.items() if name.endswith(suffix)), "")
+        out.append(f"| `{name}` | {unit} | `{getattr(defaults, name)}` | {_cell(allowed) or '—'} | {_cell(meaning)} |")
+    out.append("")
+    return out
 
 
 # --- The C++ reference ------------------------------------------------------------------------

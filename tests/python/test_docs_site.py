@@ -61,7 +61,12 @@ def test_the_configuration_reference_names_every_knob_with_its_default(site):
         assert default == shown, (field.name, default, shown)
         assert unit == field.metadata["unit"] and meaning, field.name
         assert f"{meaning}, " in field.metadata["doc"] + ", " or meaning in field.metadata["doc"], field.name
-    assert len(rows) == len(dataclasses.fields(Config))
+    # And MultiFilter's keyword arguments, from the C++ MultiFilterConfig::fields().
+    from kinfilter import _core
+
+    for name, doc in _core.MultiFilterConfig.fields:
+        assert rows[name][2] == str(getattr(_core.MultiFilterConfig(), name)) and rows[name][4] in doc, name
+    assert len(rows) == len(dataclasses.fields(Config)) + len(_core.MultiFilterConfig.fields)
 
 
 def test_a_knobs_range_is_split_from_its_meaning_as_the_core_writes_it():
