@@ -225,7 +225,8 @@ def _report_folder(text: str) -> str:
     return text
 
 
-def main(argv: Optional[Sequence[str]] = None) -> int:
+def command_line() -> argparse.ArgumentParser:
+    """The ``kinfilter`` command's parser, every subcommand's arguments included."""
     parser = _OneLineErrors(prog="kinfilter", description="Skeleton-tracker recordings made physically possible: "
                             "filter them, evaluate against ground truth, capture and filter live. "
                             "`kinfilter COMMAND --help` tells each command's arguments.")
@@ -279,7 +280,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     cli_capture.add_command(commands)
     cli_live.add_command(commands)
     bench.add_command(commands)
-    args = parser.parse_args(argv)
+    return parser
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    args = command_line().parse_args(argv)
     try:
         return args.run(args)
     except (CaptureError, DatasetError) as error:

@@ -6,11 +6,13 @@ recordings and the project's OpenNI2 test device, with the package's commands fi
 $KINFILTER_DATA naming the recordings. Where a device is needed, OpenNI2 and NiTE2 are the test
 driver and the NiTE2 stand-in of tests/drivers, found on the loader's path as a user's own
 installation would be. Blocks a user runs but a test cannot (installing from PyPI, sudo, a live
-camera, an interactive viewer) are fenced as ```console, which this module does not run; two
-blocks run in other tests, and RUN_ELSEWHERE says which (and checks that it does)."""
+camera, an interactive viewer) are fenced as ```console, which this module does not run, but
+each `kinfilter` command line in them must parse as the command's arguments do; two blocks run
+in other tests, and RUN_ELSEWHERE says which (and checks that it does)."""
 
 import os
 import re
+import shlex
 import shutil
 import subprocess
 import sys
@@ -46,6 +48,32 @@ def blocks():
 
 
 RUNNABLE = [b for b in blocks() if b[2] in RUN and (b[0], b[3].splitlines()[0]) not in RUN_ELSEWHERE]
+
+
+def _shown_commands():
+    """(page, line, arguments) of every `kinfilter` command line in the blocks not run."""
+    found = []
+    for page, line, language, text in blocks():
+        if language != "console":
+            continue
+        for offset, command in enumerate(text.splitlines()):
+            command = command.removeprefix("$ ")
+            if command.startswith("kinfilter "):
+                found.append((page, line + 1 + offset, shlex.split(command, comments=True)[1:]))
+    return found
+
+
+def test_every_kinfilter_command_shown_but_not_run_parses(monkeypatch):
+    from kinfilter.cli import command_line
+
+    shown = _shown_commands()
+    assert len(shown) >= 5, shown
+    for page, line, arguments in shown:
+        monkeypatch.setattr(sys, "stderr", sys.stdout)  # argparse's message, in the failure's output
+        try:
+            command_line().parse_args(arguments)
+        except SystemExit as error:
+            pytest.fail(f"{page}:{line}: kinfilter {' '.join(arguments)} does not parse (exit {error.code})")
 
 
 def test_every_block_is_run_here_elsewhere_or_fenced_as_not_run():
