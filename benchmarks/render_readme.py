@@ -120,7 +120,9 @@ def render(harness_document: dict, cpp_document: dict) -> str:
               "and off), `bench_update.py` (the streaming `update`), `bench_filter_file.py` (a one-hour recording "
               "read, filtered and written, as `kinfilter filter` does it) and `bench_multi_filter.py` (six people "
               "at 30 Hz through `kinfilter.MultiFilter`, with `build/cpp/benchmarks/cpp/bench_multi_filter` its C++ "
-              "twin) print their own figures; the fault and soak runs are in `faults.md`.", ""]
+              "twin) print their own figures; `outputs_identical.py OUT.npz [BEFORE.npz]` writes every stream's "
+              "outputs on the KERAAL C-0 trials, the Azure recording and the CMU walk and says which differ from an "
+              "earlier build's; the fault and soak runs are in `faults.md`.", ""]
     return "\n".join(lines)
 
 
