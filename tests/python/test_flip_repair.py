@@ -7,7 +7,7 @@ import pytest
 
 import kinfilter
 from kinfilter import _core, datasets
-from kinfilter.evaluation import simulate
+from kinfilter.evaluation import flips, simulate
 
 SWAP_REPAIRED = int(_core.JointFlag.swap_repaired)
 KINECT = _core.profile("kinect_v2")
@@ -22,12 +22,7 @@ def joint(name: str) -> int:
 def mirrored(positions: np.ndarray, frames: slice) -> np.ndarray:
     """The positions with every joint named Left exchanged with its Right namesake (shoulders and
     hips included) in ``frames``: a tracker that took the front for the back."""
-    out = positions.copy()
-    for j, name in enumerate(KINECT.joint_names):
-        if "Left" in name:
-            r = joint(name.replace("Left", "Right"))
-            out[frames, [j, r]] = positions[frames, [r, j]]
-    return out
+    return flips.exchanged(positions, KINECT.joint_names, frames)
 
 
 def filtered(recording, positions=None) -> kinfilter.Trajectory:
@@ -98,3 +93,16 @@ def test_a_walker_turning_round_keeps_their_labels(turn_s):
     bvh = kinfilter.read(datasets.path(CMU_WALK))
     walk = every_fourth(simulate.cmu_clean(turned(bvh, 3.0, turn_s)))
     assert repaired_joints(filtered(walk)) == 0
+
+
+def test_the_ablations_flip_case_shows_what_the_whole_body_test_repairs():
+    clean = simulate.cmu_clean(kinfilter.read(datasets.path(CMU_WALK), format="bvh"))
+    case = flips.run(clean, "CMU 131_01, seen from the side")
+    rate_hz = 1.0 / float(np.median(np.diff(clean.timestamps_s)))
+    assert case.spans == flips.SPANS and case.frames == pytest.approx(flips.SPANS * flips.SPAN_S * rate_hz, abs=flips.SPANS)
+    on_left, error = case.left_wrist_on_left_percent, case.arm_error_cm
+    assert on_left["raw"] == 0.0  # every flipped frame has the left wrist on the right
+    assert on_left["adaptive_lengths"] >= 95.0 and error["adaptive_lengths"] <= 6.0
+    assert on_left["without_whole_body_flip_test"] < on_left["adaptive_lengths"]
+    assert error["without_whole_body_flip_test"] > error["adaptive_lengths"]
+    assert case.swap_repaired_joints["adaptive_lengths"] > 0

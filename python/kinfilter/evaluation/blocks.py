@@ -11,8 +11,8 @@ from typing import Dict, List, Sequence
 import numpy as np
 
 from kinfilter.evaluation import ablation, experiment1
-from kinfilter.evaluation.metrics import (AggregateMetrics, ErrorTable, Experiment1Metrics, Goal, SimulatedMetrics,
-                                          TrialMetrics)
+from kinfilter.evaluation.metrics import (AggregateMetrics, ErrorTable, Experiment1Metrics, FlipCase, Goal,
+                                          SimulatedMetrics, TrialMetrics)
 from kinfilter.evaluation.render import Block, Figure, Heading, Paragraph, Table
 from kinfilter.evaluation.streams import DEFAULT_PLACEMENT, PLACEMENTS
 from kinfilter.formats.keraal_kinect import KINECT_RATE_HZ
@@ -165,7 +165,23 @@ def _simulated_blocks(sim: SimulatedMetrics, heading: str) -> List[Block]:
     blocks.append(Table(["stream (SIMULATED)", "torso: hands %", "torso: elbows %", "hidden frames, torso: hands %",
                              "hidden frames, torso: elbows %", "head: hands %", "head: elbows %",
                              "hidden frames, head: hands %", "hidden frames, head: elbows %"], rows))
+    if sim.flips is not None:
+        blocks += _flip_blocks(sim.flips)
     return blocks
+
+
+def _flip_blocks(case: FlipCase) -> List[Block]:
+    return [
+        Heading(3, "SIMULATED whole-body flips"),
+        Paragraph(f"The clean motion ({case.source}) with its left and right labels exchanged on the whole "
+                  f"body over {case.spans} one-second stretches ({case.frames} frames), nothing else spoiled "
+                  "(evaluation/flips.py). Over the flipped frames: the left wrist on the performer's left, and "
+                  "the arm joints' mean error against the clean motion; over the whole motion, the joint-frames "
+                  "flagged swap_repaired."),
+        Table(["stream (SIMULATED)", "left wrist on the left %", "arm error (cm)", "swap_repaired joint-frames"],
+              [[name, fmt(case.left_wrist_on_left_percent[name]), fmt(case.arm_error_cm[name]),
+                str(case.swap_repaired_joints.get(name, "–"))] for name in case.left_wrist_on_left_percent]),
+    ]
 
 
 def synthetic_blocks(sim: SimulatedMetrics, title: str) -> List[Block]:

@@ -180,10 +180,27 @@ class SimulatedShares:
 
 
 @dataclasses.dataclass(frozen=True)
+class FlipCase:
+    """The whole-body flip's case (``evaluation.flips``, SIMULATED): ``spans`` stretches of the
+    clean motion (``frames`` frames in all) with its left and right labels exchanged; per stream,
+    the share of those frames with the left wrist on the performer's left (percent), the arm
+    joints' mean error against the clean motion over them (cm), and for kinfilter's streams the
+    joint-frames flagged ``swap_repaired`` over the whole motion."""
+
+    source: str
+    spans: int
+    frames: int
+    left_wrist_on_left_percent: Dict[str, float]
+    arm_error_cm: Dict[str, float]
+    swap_repaired_joints: Dict[str, int]
+
+
+@dataclasses.dataclass(frozen=True)
 class SimulatedMetrics:
     """Every stream on a simulated tracker against the clean motion: ``events_frames`` the frames
     hit by each failure mode, per-joint errors, Experiment 2, the arm bones' length SD; ``figure``
-    the file of the camera-distance plot where the report draws it apart (the CMU walk)."""
+    the file of the camera-distance plot where the report draws it apart (the CMU walk); ``flips``
+    the whole-body flip's case on the same clean motion (the CMU walk)."""
 
     simulated: bool = dataclasses.field(default=True, init=False)
     source: str
@@ -193,6 +210,7 @@ class SimulatedMetrics:
     experiment2: Dict[str, SimulatedShares]
     bone_length_sd_mm: Dict[str, Dict[str, float]]
     figure: Optional[str] = omitted_if_none()
+    flips: Optional[FlipCase] = omitted_if_none()
 
 
 @dataclasses.dataclass(frozen=True)

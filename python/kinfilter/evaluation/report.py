@@ -10,7 +10,7 @@ import re
 from pathlib import Path
 from typing import Callable, List, Optional, Tuple
 
-from kinfilter.evaluation import ablation, experiment1, experiment2, simulate
+from kinfilter.evaluation import ablation, experiment1, experiment2, flips, simulate
 from kinfilter.evaluation.aggregate import aggregate, goals
 from kinfilter.evaluation.blocks import aggregate_blocks, synthetic_blocks, trial_blocks
 from kinfilter.evaluation.figures import camera_distance_figure, trial_figures
@@ -80,7 +80,8 @@ def evaluate_simulated_bvh(bvh_path: Path, out_dir: Path, progress: Progress = _
     metrics, streams = simulate.evaluate(trial, lambda m: progress(f"[simulated {Path(bvh_path).name}] {m}"))
     figure = camera_distance_figure(Path(out_dir) / "fig8_simulated_cmu_hand.png", trial, streams,
                                     "SIMULATED (CMU walk, side view): camera distance of the left (far) hand")
-    return dataclasses.replace(metrics, figure=figure.name)
+    progress(f"[simulated {Path(bvh_path).name}] the whole-body flip's case")
+    return dataclasses.replace(metrics, figure=figure.name, flips=flips.run(trial.clean, trial.source))
 
 
 def evaluate_synthetic(out_dir: Path, progress: Progress = _quiet, title: str = "") -> SimulatedMetrics:
