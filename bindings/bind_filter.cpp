@@ -145,6 +145,14 @@ void bind_filter(py::module_& m) {
           "(J,) JointFlag bits.");
   m.def("joint_angle_names", &joint_angle_names, "Names of a pose's joint angles, in order.");
   m.attr("max_coordinate_m") = kMaxCoordinate_m;
+  py::class_<MirrorGroups>(m, "MirrorGroups",
+                           "A profile's left/right namesakes in the groups a tracker flips together "
+                           "(permutations: permutation[j] the joint whose observation j takes).")
+      .def_readonly("body", &MirrorGroups::body, "every pair but the face's: the trunk with its limbs")
+      .def_readonly("legs", &MirrorGroups::legs, "the pairs from the hips down")
+      .def_readonly("face", &MirrorGroups::face, "the head's pairs");
+  m.def("mirror_groups", &mirror_groups, py::arg("profile"),
+        "The profile's mirror image by label, as the swap repair exchanges it.");
   m.def(
       "observed_bone_lengths",
       [](const SkeletonProfile& profile, const DoubleArray& positions, const DoubleArray& confidence,

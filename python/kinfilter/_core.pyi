@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['BodyModel', 'BodyRoster', 'Capture', 'CaptureError', 'CaptureOptions', 'CaptureStats', 'ClavicleReference', 'CollisionConfig', 'DepthImage', 'DepthIntrinsics', 'DeviceInfo', 'FilterConfig', 'FollowerJoint', 'Frame', 'GirdleReference', 'HeightSource', 'HeightSums', 'HoltConfig', 'HoltFilter', 'Interpolation', 'JointFlag', 'KeraalFileSkeletonSource', 'Limb', 'LimbJoints', 'LimbLimits', 'MultiFilter', 'MultiFilterConfig', 'NiteSkeletonSource', 'OneEuroConfig', 'OneEuroFilter', 'PERFORMER_FILE_VERSION', 'Performer', 'PlacedShape', 'Placement', 'Pose', 'PoseFilter', 'RecordingInfo', 'SelfCollision', 'SensorType', 'Skeleton', 'SkeletonProfile', 'SkeletonSource', 'SmootherConfig', 'StandInConfig', 'StandInMode', 'StreamInfo', 'TrunkReferences', 'TrustConfig', 'VideoMode', 'add_height_estimates', 'bone_names', 'built_with_openni2', 'contini_ratios', 'depth_intrinsics', 'frame_times_ns', 'height_range_m', 'interpolation_delay_frames', 'joint_angle_names', 'limb_names', 'list_devices', 'load_openni2', 'load_performer', 'max_coordinate_m', 'observed_bone_lengths', 'openni2_library_path', 'profile', 'profile_names', 'read_keraal_kinect_table', 'record', 'recording_info', 'segment_names']
+__all__: list[str] = ['BodyModel', 'BodyRoster', 'Capture', 'CaptureError', 'CaptureOptions', 'CaptureStats', 'ClavicleReference', 'CollisionConfig', 'DepthImage', 'DepthIntrinsics', 'DeviceInfo', 'FilterConfig', 'FollowerJoint', 'Frame', 'GirdleReference', 'HeightSource', 'HeightSums', 'HoltConfig', 'HoltFilter', 'Interpolation', 'JointFlag', 'KeraalFileSkeletonSource', 'Limb', 'LimbJoints', 'LimbLimits', 'MirrorGroups', 'MultiFilter', 'MultiFilterConfig', 'NiteSkeletonSource', 'OneEuroConfig', 'OneEuroFilter', 'PERFORMER_FILE_VERSION', 'Performer', 'PlacedShape', 'Placement', 'Pose', 'PoseFilter', 'RecordingInfo', 'SelfCollision', 'SensorType', 'Skeleton', 'SkeletonProfile', 'SkeletonSource', 'SmootherConfig', 'StandInConfig', 'StandInMode', 'StreamInfo', 'TrunkReferences', 'TrustConfig', 'VideoMode', 'add_height_estimates', 'bone_names', 'built_with_openni2', 'contini_ratios', 'depth_intrinsics', 'frame_times_ns', 'height_range_m', 'interpolation_delay_frames', 'joint_angle_names', 'limb_names', 'list_devices', 'load_openni2', 'load_performer', 'max_coordinate_m', 'mirror_groups', 'observed_bone_lengths', 'openni2_library_path', 'profile', 'profile_names', 'read_keraal_kinect_table', 'record', 'recording_info', 'segment_names']
 class Limb:
     """
     The four two-bone chains, in the core's limb order (limb_names()).
@@ -972,6 +972,25 @@ class Pose:
     @property
     def t_s(self) -> float:
         ...
+class MirrorGroups:
+    """
+    A profile's left/right namesakes in the groups a tracker flips together (permutations: permutation[j] the joint whose observation j takes).
+    """
+    @property
+    def body(self) -> list[int]:
+        """
+        every pair but the face's: the trunk with its limbs
+        """
+    @property
+    def face(self) -> list[int]:
+        """
+        the head's pairs
+        """
+    @property
+    def legs(self) -> list[int]:
+        """
+        the pairs from the hips down
+        """
 class HeightSource:
     """
     Where a height estimate comes from.
@@ -1841,6 +1860,10 @@ def load_openni2(library_path: str = '') -> None:
 def load_performer(path: str) -> Performer:
     """
     Reads a performer file; ValueError naming the file and the key (and its line).
+    """
+def mirror_groups(profile: SkeletonProfile) -> MirrorGroups:
+    """
+    The profile's mirror image by label, as the swap repair exchanges it.
     """
 def observed_bone_lengths(profile: SkeletonProfile, positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], confidence: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], confidence_threshold: typing.SupportsFloat | typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float64]:
     """

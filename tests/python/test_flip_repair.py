@@ -22,7 +22,7 @@ def joint(name: str) -> int:
 def mirrored(positions: np.ndarray, frames: slice) -> np.ndarray:
     """The positions with every joint named Left exchanged with its Right namesake (shoulders and
     hips included) in ``frames``: a tracker that took the front for the back."""
-    return flips.exchanged(positions, KINECT.joint_names, frames)
+    return flips.exchanged(positions, KINECT.name, frames)
 
 
 def filtered(recording, positions=None) -> kinfilter.Trajectory:

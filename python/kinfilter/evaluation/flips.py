@@ -26,16 +26,17 @@ SPAN_S = 1.0
 STREAMS: Dict[str, dict] = {"adaptive_lengths": {}, "without_whole_body_flip_test": {"trust_flip_margin_share": 1.0}}
 
 
-def exchanged(values: np.ndarray, joint_names, frames) -> np.ndarray:
-    """``values`` (T, J, ...) with every ...Left joint's and its ...Right namesake's exchanged in
-    ``frames`` (a mask or a slice of T): what a tracker that took the front for the back reports."""
-    names = list(joint_names)
-    pairs = [(names.index(n), names.index(n[:-4] + "Right")) for n in names
-             if n.endswith("Left") and n[:-4] + "Right" in names]
-    left, right = [a for a, _ in pairs], [b for _, b in pairs]
+def exchanged(values: np.ndarray, profile: str, frames) -> np.ndarray:
+    """``values`` (T, J, ...) of a ``profile`` layout with every joint's labelled left and its
+    namesake's labelled right exchanged in ``frames`` (a mask or a slice of T), the face's
+    included: what a tracker that took the front for the back reports. The pairs are the swap
+    repair's own (``_core.mirror_groups``)."""
+    groups = _core.mirror_groups(_core.profile(profile))
+    # One permutation: the body's pairs, and the face's where the body leaves a joint alone.
+    mirror = [b if b != j else f for j, (b, f) in enumerate(zip(groups.body, groups.face))]
     rows = np.arange(len(values))[frames]
     out = values.copy()
-    out[np.ix_(rows, left + right)] = values[np.ix_(rows, right + left)]
+    out[rows] = values[rows][:, mirror]
     return out
 
 
@@ -48,9 +49,8 @@ def flipped(clean: Recording, spans: int = SPANS, span_s: float = SPAN_S) -> Tup
     for k in range(1, spans + 1):
         start = k * frames // (spans + 1) - length // 2
         mask[max(start, 1):start + length] = True  # never the first frame: a stream starts on true labels
-    names = clean.joint_names
-    return dataclasses.replace(clean, positions_m=exchanged(clean.positions_m, names, mask),
-                               confidence=exchanged(clean.confidence, names, mask)), mask
+    return dataclasses.replace(clean, positions_m=exchanged(clean.positions_m, clean.profile, mask),
+                               confidence=exchanged(clean.confidence, clean.profile, mask)), mask
 
 
 def run(clean: Recording, source: str) -> FlipCase:
