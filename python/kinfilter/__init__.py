@@ -18,9 +18,8 @@ __version__ = _metadata.version("kinfilter")  # from CMakeLists.txt, through the
 def __getattr__(name: str):
     # kinfilter 0.1's name of DepthImage, until 0.3.
     if name == "DepthFrame":
-        import warnings
+        from kinfilter._renamed import warn_renamed
 
-        warnings.warn("kinfilter.DepthFrame is deprecated and goes in kinfilter 0.3: use kinfilter.DepthImage",
-                      DeprecationWarning, stacklevel=2)
+        warn_renamed("kinfilter.DepthFrame", "kinfilter.DepthImage")
         return DepthImage
     raise AttributeError(f"module 'kinfilter' has no attribute {name!r}")

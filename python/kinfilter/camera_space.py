@@ -3,8 +3,8 @@
 The core's body model is chiral: its anatomical axes are right-handed (forward = up x right,
 right = the right hip minus the left; cpp/src/place_limbs.cpp), and its left side mirrors the
 right's ``out``. A skeleton given in a left-handed frame is the mirror image of the performer
-with its labels kept, which no valid pose fits: the filter then corrects it badly (a KERAAL
-recording with x negated comes out 11-13 cm from the unmirrored one's result). So every frame a
+with its labels kept, which no valid pose fits: the filter then corrects it badly (its forward
+points out of the performer's back, and each side has the other's limits). So every frame a
 live path gives the filter is a rotation of the real world: **Kinect v2's camera space**, x to
 the camera's left (as the camera looks out: an unmirrored image's left), y up, z away from the
 camera along its optical axis, metres; right-handed, as Kinect v2's and Azure Kinect's are.
@@ -12,8 +12,8 @@ camera along its optical axis, metres; right-handed, as Kinect v2's and Azure Ki
 - Depth path: OpenNI2's world coordinates of an unmirrored depth map (x to the image's right,
   y up, z away) are left-handed, so x is negated (``FROM_OPENNI2_WORLD``). A device that mirrors
   its images (OpenNI2's stream mirroring) gives MediaPipe a mirror image, whose left and right
-  it labels as the mirror person's: that body is mirrored too, and kinfilter's capture does not
-  yet read or set the mirroring (docs/guide/live.md).
+  it labels as the mirror person's: that body is mirrored too, so kinfilter's capture asks a
+  device to stop mirroring and refuses one that will not (docs/guide/live.md).
 - Video path: MediaPipe's world landmarks (x to the image's right, y down, z away; right-handed)
   turned 180 degrees about z (``FROM_MEDIAPIPE_WORLD``), rather than about x (x right, y up, z
   toward the camera): z stays the depth away from the camera, so both paths have the same axes

@@ -20,13 +20,13 @@ import atexit
 import dataclasses
 import os
 import threading
-import warnings
 import weakref
 from typing import Iterator, List, Optional, Union
 
 import numpy as np
 
 from kinfilter import _core
+from kinfilter._renamed import warn_renamed
 
 CaptureError = _core.CaptureError
 Frame = _core.Frame
@@ -171,8 +171,7 @@ class Session:
 
     def depth_frame(self, frame: Frame) -> _core.DepthImage:
         """Deprecated name of ``depth_image`` (until kinfilter 0.3)."""
-        warnings.warn("Session.depth_frame is deprecated and goes in kinfilter 0.3: use .depth_image",
-                      DeprecationWarning, stacklevel=2)
+        warn_renamed("Session.depth_frame", ".depth_image")
         return self.depth_image(frame)
 
     def start_recording(self, path) -> None:

@@ -168,7 +168,6 @@ class Filter:
         streaming = dataclasses.replace(self.config, output_rate_hz=0.0)
         self._core = _core.PoseFilter(self.profile, model, streaming.core())
         self._core_lengths = None  # the learner's lengths array the core was last given
-        self._given_lengths = None  # what _learn_frame gave the frame being updated
         self._ended = False  # flush or filter_sequence ended the stream: the next frame begins anew
         self._ended_trunk = None  # the trunk references the ended stream had
         self._all_tracked = np.ones(self.profile.joint_count)
@@ -228,7 +227,6 @@ class Filter:
             self._ended = False
         else:  # one call a frame: the core runs the learner's stage (_learn_frame) once it accepts the frame
             released = self._core.update(p, c, t_s, depth, self._learn_frame, self.config.learn_confidence_threshold)
-            self._core_lengths = self._given_lengths
         return _pose(released[0]) if released else None
 
     def _learn_frame(self, observed_m: np.ndarray, positions: np.ndarray, confidence: Optional[np.ndarray]):
@@ -239,8 +237,10 @@ class Filter:
             self._learner.reset()
             self._ended = False
         lengths = self._learner.update_observed(observed_m, positions, self._all_tracked if confidence is None else confidence)
-        self._given_lengths = lengths
-        return None if lengths is self._core_lengths else lengths  # the same array while the lengths stay
+        if lengths is self._core_lengths:  # the same array while the lengths stay
+            return None
+        self._core_lengths = lengths  # the core sets them (the learner's lengths are always valid ones)
+        return lengths
 
     def flush(self) -> Trajectory:
         """The poses still held back by the interpolation's delay; the stream then ends: the

@@ -29,15 +29,13 @@ oldest frames.
 from __future__ import annotations
 
 import dataclasses
-import os
 import re
-import sys
-import tempfile
 from typing import Callable, List, Optional
 
 import numpy as np
 
 from kinfilter import _core
+from kinfilter._held_stderr import HeldStderr
 from kinfilter.camera_space import FROM_MEDIAPIPE_WORLD, FROM_OPENNI2_WORLD
 
 PROFILE_NAME = "blazepose"
@@ -163,31 +161,15 @@ _SET_UP_NOTE = re.compile(r"INFO: Created TensorFlow Lite |WARNING: All log mess
                           r"|[IWE]\d{4} \d\d:\d\d:\d+\.\d+ +\d+ [^ :]+:\d+\] ")
 
 
-class _HeldSetUpNotes:
+class _HeldSetUpNotes(HeldStderr):
     """Holds back what the process writes to stderr while MediaPipe's graph sets up, from the
     graph's start until the first image is through: its C++ core's TFLite and absl lines, which no
     setting silences (absl writes them before its logging is initialised), come from its threads
     in that time. ``release`` then writes out everything else held (nothing of the process's own
     is lost), and ``release(failed=True)`` MediaPipe's lines too."""
 
-    def __init__(self) -> None:
-        sys.stderr.flush()
-        self._saved = os.dup(2)
-        self._held = tempfile.TemporaryFile()
-        os.dup2(self._held.fileno(), 2)
-
     def release(self, failed: bool = False) -> None:
-        if self._saved is None:
-            return
-        sys.stderr.flush()  # what Python buffered while held belongs to the held part
-        os.dup2(self._saved, 2)
-        os.close(self._saved)
-        self._saved = None
-        self._held.seek(0)
-        lines = self._held.read().decode(errors="replace").splitlines(keepends=True)
-        self._held.close()
-        sys.stderr.write("".join(line for line in lines if failed or not _SET_UP_NOTE.match(line)))
-        sys.stderr.flush()
+        super().release(lambda line: failed or not _SET_UP_NOTE.match(line))
 
 
 class MediaPipeSkeletonSource:

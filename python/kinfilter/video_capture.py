@@ -19,8 +19,6 @@ import collections
 import contextlib
 import dataclasses
 import os
-import sys
-import tempfile
 import threading
 import time
 from pathlib import Path
@@ -28,6 +26,7 @@ from typing import Optional, Union
 
 import numpy as np
 
+from kinfilter._held_stderr import HeldStderr
 from kinfilter.capture import CaptureError
 
 # How long a camera that opened may take to give its first frame (a webcam's auto-exposure start).
@@ -59,22 +58,13 @@ def _stderr_dropped_on_failure():
     """OpenCV's backends (libav, V4L2) write their own lines to the descriptor when a file or a
     camera does not open; the CaptureError says it in one. What was written comes back out when
     the opening succeeds."""
-    sys.stderr.flush()
-    saved = os.dup(2)
-    with tempfile.TemporaryFile() as held:
-        os.dup2(held.fileno(), 2)
-        failed = True
-        try:
-            yield
-            failed = False
-        finally:
-            sys.stderr.flush()
-            os.dup2(saved, 2)
-            os.close(saved)
-            if not failed:
-                held.seek(0)
-                sys.stderr.write(held.read().decode(errors="replace"))
-                sys.stderr.flush()
+    held = HeldStderr()
+    try:
+        yield
+    except BaseException:
+        held.release(keep=lambda line: False)
+        raise
+    held.release()
 
 
 def _cv2():
